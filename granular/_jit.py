@@ -1,0 +1,48 @@
+"""The one place numba options live.
+
+Every compiled kernel in granular is made with :func:`njit` (serial) or :func:`pjit`
+(``parallel=True``, loops written with :data:`prange`). Both cache to disk
+(``cache=True``), use numpy's error model (no Python exceptions inside kernels, so loops
+vectorise), and never ``fastmath`` (it makes ``np.isnan`` blind to NaNs).
+
+numba's cache checks only the file of the function it compiled, so a kernel that inlines
+a law from another module would keep the old law after an edit. The cache therefore lives
+in a folder named after a hash of all of granular's sources: any edit starts a fresh cache.
+It sits under ``$NUMBA_CACHE_DIR`` if set, else ``~/.cache/granular``.
+
+Set ``NUMBA_DISABLE_JIT=1`` to run every kernel as plain Python (coverage runs).
+"""
+import functools
+import hashlib
+import os
+import pathlib
+
+import numba
+
+
+def _source_hash():
+    digest = hashlib.sha1()
+    root = pathlib.Path(__file__).parent
+    for path in sorted(root.rglob("*.py")):
+        digest.update(path.relative_to(root).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:12]
+
+
+def _cache_dir():
+    base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
+        os.path.expanduser("~"), ".cache", "granular")
+    return os.path.join(base, "numba-" + _source_hash())
+
+
+CACHE_DIR = _cache_dir()
+numba.config.CACHE_DIR = CACHE_DIR
+
+njit = functools.partial(numba.njit, cache=True, error_model="numpy")
+pjit = functools.partial(numba.njit, cache=True, error_model="numpy", parallel=True)
+#: Small helpers called from kernels; LLVM inlines them (numba's IR-level
+#: ``inline='always'`` tripled compile times for no measured gain).
+inline = njit
+prange = numba.prange
+
+__all__ = ["njit", "pjit", "inline", "prange", "CACHE_DIR"]

@@ -1,0 +1,210 @@
+"""Apply the contact law to every candidate pair: ball-ball and ball-facet kernels.
+
+Each kernel computes one force (and moments) per pair into pair arrays, in parallel over
+owner balls without races; :mod:`granular.motion` then gathers them per body. A kernel is
+compiled per ``(dim, friction, rotation)`` so that a frictionless scene touches no shear
+history and a scene without rotation never reads omega (see :func:`ball_ball_kernel`).
+"""
+import functools
+import math
+
+from .. import _vec as V
+from .._jit import pjit, prange
+from ..geometry import closest_on_facet, facet_normal
+from .linear import linear_law, stiffness
+
+#: Two wall contacts of one ball and one wall are the same contact (a mesh seam) when the
+#: second closest point lies within this fraction of R of the first contact's tangent plane.
+SEAM_TOLERANCE = 1e-6
+
+
+@functools.lru_cache(maxsize=None)
+def ball_ball_kernel(dim, friction, rotation):
+    """Compiled ball-ball force kernel for one dimension and feature set.
+
+    The kernel implements Eqs. (1)-(10) for every pair of the half list::
+
+        strain, e_slip, e_dash, worst = kernel(pos, vel, omega, radius, mass, row_start,
+                                               pair_j, shear, law, dt, pair_force,
+                                               torque_i, torque_j)
+
+    ``pair_force[p]`` is the force on the other ball ``j`` (the owner ``i`` gets minus it);
+    ``torque_i``/``torque_j`` are the moments on each. Returns the contact strain energy
+    [J], the energy lost to slip and dashpots in this step [J] and the largest overlap
+    ratio delta / min(R_i, R_j).
+    """
+
+    @pjit
+    def ball_ball_forces(pos, vel, omega, radius, mass, row_start, pair_j, shear, law, dt,
+                         pair_force, torque_i, torque_j):
+        n = pos.shape[0]
+        strain = 0.0
+        e_slip = 0.0
+        e_dash = 0.0
+        worst = 0.0
+        for i in prange(n):
+            x_i = V.load(pos, i, dim)
+            v_i = V.load(vel, i, dim)
+            w_i = V.load_angular(omega, i, dim) if rotation else V.ZERO
+            for p in range(row_start[i], row_start[i + 1]):
+                j = pair_j[p]
+                d = V.sub(V.load(pos, j, dim), x_i)
+                reach = radius[i] + radius[j]
+                dist2 = V.dot(d, d)
+                if dist2 >= reach * reach:
+                    V.store(pair_force, p, V.ZERO, dim)
+                    if friction:
+                        V.store(shear, p, V.ZERO, dim)
+                    if rotation:
+                        V.store_angular(torque_i, p, V.ZERO, dim)
+                        V.store_angular(torque_j, p, V.ZERO, dim)
+                    continue
+                dist = math.sqrt(dist2)                      # Eq. (1)
+                delta = reach - dist                         # Eq. (2)
+                normal = V.scale(d, 1.0 / dist)
+                arm_i = radius[i] - 0.5 * delta              # Eq. (3): |x_C - x_i|
+                arm_j = radius[j] - 0.5 * delta
+                v_rel = V.sub(V.load(vel, j, dim), v_i)
+                if rotation:
+                    w_j = V.load_angular(omega, j, dim)
+                    v_rel = V.sub(v_rel, V.add(V.cross(w_j, V.scale(normal, arm_j)),
+                                               V.cross(w_i, V.scale(normal, arm_i))))
+                kn, ks = stiffness(radius[i], radius[j], law, dim)
+                m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
+                old = V.load(shear, p, dim) if friction else V.ZERO
+                force, new, fn, slip, dash = linear_law(normal, delta, v_rel, old, kn, ks,
+                                                        m_eff, law, dt, friction)
+                V.store(pair_force, p, force, dim)           # Eq. (10): +F on j, -F on i
+                e_strain = 0.5 * fn * fn / kn
+                if friction:
+                    V.store(shear, p, new, dim)
+                    e_strain += 0.5 * V.dot(new, new) / ks
+                if rotation:
+                    n_x_f = V.cross(normal, force)
+                    V.store_angular(torque_i, p, V.scale(n_x_f, -arm_i), dim)  # Eq. (10)
+                    V.store_angular(torque_j, p, V.scale(n_x_f, -arm_j), dim)
+                strain += e_strain
+                e_slip += slip
+                e_dash += dash
+                worst = max(worst, delta / min(radius[i], radius[j]))
+        return strain, e_slip, e_dash, worst
+
+    return ball_ball_forces
+
+
+@functools.lru_cache(maxsize=None)
+def ball_facet_kernel(dim, friction, rotation):
+    """Compiled ball-facet force kernel (walls are body 2, the ball body 1).
+
+    For each ball the candidate facets are tested (Eq. 1-2 with the closest point on the
+    facet); of the touching ones, a contact whose closest point lies in the tangent plane
+    of a closer contact of the same wall is the same contact seen from a neighbouring
+    facet (a seam, edge or vertex) and is dropped, so a mesh never doubles a force.
+    Shear history moves with the contact when it passes from one facet to the next.
+
+    ``history[c]`` holds the shear force (dim columns) and a was-active flag (last column).
+    ``wall_force[c]`` is the force on the ball. Returns strain, slip and dashpot energies
+    [J], the power of the walls on the balls [W] and the worst overlap ratio delta / R.
+    """
+
+    @pjit
+    def ball_facet_forces(pos, vel, omega, radius, mass, wall_start, wall_facet, facets,
+                          facet_wall, wall_vel, history, law, dt, point, dist_of, accepted,
+                          wall_force, wall_torque):
+        n = pos.shape[0]
+        flag = history.shape[1] - 1
+        strain = 0.0
+        e_slip = 0.0
+        e_dash = 0.0
+        power = 0.0
+        worst = 0.0
+        for i in prange(n):
+            lo = wall_start[i]
+            hi = wall_start[i + 1]
+            if lo == hi:
+                continue
+            x = V.load(pos, i, dim)
+            r = radius[i]
+            for c in range(lo, hi):                          # narrow phase, Eqs. (1)-(2)
+                q, _ = closest_on_facet(x, facets, wall_facet[c], dim)
+                V.store(point, c, q, dim)
+                dist_of[c] = V.norm(V.sub(q, x))
+                accepted[c] = 0
+            while True:                                      # closest first, seams once
+                best = -1
+                for c in range(lo, hi):
+                    if accepted[c] == 0 and dist_of[c] < r and (
+                            best < 0 or dist_of[c] < dist_of[best]):
+                        best = c
+                if best < 0:
+                    break
+                accepted[best] = 1
+                q_b = V.load(point, best, dim)
+                for a in range(lo, hi):
+                    if accepted[a] != 1 or a == best:
+                        continue
+                    if facet_wall[wall_facet[a]] != facet_wall[wall_facet[best]]:
+                        continue
+                    n_a = V.sub(V.load(point, a, dim), x)
+                    gap = V.dot(V.sub(q_b, V.load(point, a, dim)), n_a) / V.norm(n_a)
+                    if abs(gap) < SEAM_TOLERANCE * r:
+                        accepted[best] = 2                   # same contact, other facet
+                        break
+            v = V.load(vel, i, dim)
+            w = V.load_angular(omega, i, dim) if rotation else V.ZERO
+            for c in range(lo, hi):
+                if accepted[c] != 1:
+                    continue
+                f = wall_facet[c]
+                q = V.load(point, c, dim)
+                dist = dist_of[c]
+                if dist > 0.0:
+                    normal = V.scale(V.sub(q, x), 1.0 / dist)
+                else:
+                    normal = facet_normal(facets, f, dim)
+                delta = r - dist                             # Eq. (2), ball-facet
+                arm = r - 0.5 * delta                        # Eq. (3)
+                v_wall = V.load(wall_vel, facet_wall[f], dim)
+                v_ball = v
+                if rotation:
+                    v_ball = V.add(v, V.cross(w, V.scale(normal, arm)))
+                v_rel = V.sub(v_wall, v_ball)
+                kn, ks = stiffness(r, -1.0, law, dim)
+                old = V.ZERO
+                if friction:
+                    if history[c, flag] > 0.0:
+                        old = V.load(history, c, dim)
+                    else:                                    # contact moved across a seam
+                        for s in range(lo, hi):
+                            if (accepted[s] != 1 and history[s, flag] > 0.0
+                                    and facet_wall[wall_facet[s]] == facet_wall[f]):
+                                old = V.load(history, s, dim)
+                                break
+                force, new, fn, slip, dash = linear_law(normal, delta, v_rel, old, kn, ks,
+                                                        mass[i], law, dt, friction)
+                on_ball = V.scale(force, -1.0)               # Eq. (10): the wall gets +F
+                V.store(wall_force, c, on_ball, dim)
+                if rotation:
+                    V.store_angular(wall_torque, c, V.scale(V.cross(normal, force), -arm), dim)
+                e_strain = 0.5 * fn * fn / kn
+                if friction:
+                    V.store(history, c, new, dim)
+                    e_strain += 0.5 * V.dot(new, new) / ks
+                strain += e_strain
+                e_slip += slip
+                e_dash += dash
+                power += V.dot(on_ball, v_wall)
+                worst = max(worst, delta / r)
+            for c in range(lo, hi):
+                if accepted[c] != 1:
+                    V.store(wall_force, c, V.ZERO, dim)
+                    if rotation:
+                        V.store_angular(wall_torque, c, V.ZERO, dim)
+                    for k in range(flag):
+                        history[c, k] = 0.0
+                    history[c, flag] = 0.0
+                else:
+                    history[c, flag] = 1.0
+        return strain, e_slip, e_dash, power, worst
+
+    return ball_facet_forces

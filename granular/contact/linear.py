@@ -1,0 +1,213 @@
+"""PFC's linear contact model: Eqs. (4)-(9) of the source study.
+
+The law is written once, on 3-vectors (see :mod:`granular._vec`), and used by both the
+ball-ball and the ball-facet kernels, in 2D and in 3D. Its sub-models run in one fixed
+order: normal spring (Eq. 5), normal dashpot, shear spring (Eqs. 6-8) with the stored
+shear force turned into the current contact plane, Coulomb limit (Eq. 9), shear dashpot.
+"""
+import math
+
+import numpy as np
+
+from .. import _vec as V
+from .._jit import inline, njit
+from ..errors import InputError
+
+# Layout of the packed parameter array that kernels receive (float64).
+EMOD, KRATIO, KN, KS, FRIC, DP_N, DP_S, DP_MODE, DEFORMABLE = range(9)
+N_PARAMS = 9
+
+
+def _check_number(name, value, *, low=None, low_inclusive=True, fix=""):
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"LinearModel: {name}={value!r} is not a number. {fix}") from None
+    if not math.isfinite(value):
+        raise InputError(f"LinearModel: {name}={value} must be finite. {fix}")
+    if low is not None and (value < low or (value == low and not low_inclusive)):
+        rel = ">=" if low_inclusive else ">"
+        raise InputError(f"LinearModel: {name}={value} must be {rel} {low}. {fix}")
+    return value
+
+
+class LinearModel:
+    """PFC's linear contact model with optional viscous dashpots (Eqs. 4-9).
+
+    Stiffnesses follow PFC's deformability rule unless given directly::
+
+        kn = A * emod / L,    ks = kn / kratio
+        A = 2 r t (2D, t = 1 m)  or  pi r^2 (3D)
+        ball-ball:  r = min(R1, R2),  L = R1 + R2
+        ball-facet: r = R,            L = R
+
+    Parameters
+    ----------
+    emod : float, optional
+        Effective modulus E* [Pa] (Table 1: 1e6). Give either ``emod`` or ``kn``.
+    kratio : float
+        Normal-to-shear stiffness ratio kn/ks [-] (Table 1: 1.0).
+    fric : float
+        Friction coefficient mu [-] of the Coulomb limit, Eq. (9) (Table 1: 0.35).
+        ``fric=0`` makes the scene frictionless: no shear force and no shear history.
+    dp_nratio, dp_sratio : float
+        Normal and shear dashpot as critical-damping ratios zeta in [0, 1):
+        ``c = 2 zeta sqrt(m_eff k)``. For a two-body impact with ``dp_mode=0`` the
+        restitution is ``e = exp(-zeta pi / sqrt(1 - zeta^2))``.
+    dp_mode : {0, 1, 2, 3}
+        PFC's dashpot modes. 0: full normal and shear dashpots (the normal dashpot may
+        pull near separation); 1: no-tension normal force (spring + dashpot >= 0);
+        2: shear dashpot off while the contact slides; 3: both 1 and 2.
+    kn, ks : float, optional
+        Direct normal and shear stiffness [N/m] instead of the deformability rule.
+        ``ks`` defaults to ``kn / kratio``.
+
+    Examples
+    --------
+    >>> m = LinearModel(emod=1e6, kratio=1.0, fric=0.35)
+    >>> round(m.normal_stiffness(0.004, 0.004, dim=3), 3)   # pi R E / 2
+    6283.185
+    >>> m.normal_stiffness(0.004, 0.004, dim=2)             # 2D: E * t
+    1000000.0
+    """
+
+    def __init__(self, emod=None, kratio=1.0, fric=0.0, dp_nratio=0.0, dp_sratio=0.0,
+                 dp_mode=0, kn=None, ks=None):
+        if (emod is None) == (kn is None):
+            raise InputError("LinearModel: give exactly one of emod= (deformability rule, "
+                             "Pa) or kn= (direct normal stiffness, N/m).")
+        fix_pos = "Use a positive value."
+        self.emod = None if emod is None else _check_number("emod", emod, low=0.0,
+                                                              low_inclusive=False, fix=fix_pos)
+        self.kn = None if kn is None else _check_number("kn", kn, low=0.0,
+                                                        low_inclusive=False, fix=fix_pos)
+        self.kratio = _check_number("kratio", kratio, low=0.0, low_inclusive=False, fix=fix_pos)
+        self.ks = None if ks is None else _check_number("ks", ks, low=0.0, fix=fix_pos)
+        self.fric = _check_number("fric", fric, low=0.0, fix="Use mu >= 0 (0: frictionless).")
+        for name, value in (("dp_nratio", dp_nratio), ("dp_sratio", dp_sratio)):
+            v = _check_number(name, value, low=0.0, fix="Use a damping ratio in [0, 1).")
+            if v >= 1.0:
+                raise InputError(f"LinearModel: {name}={v} must be < 1 (1 is critical "
+                                 "damping, where no rebound exists). Use a value in [0, 1).")
+        self.dp_nratio = float(dp_nratio)
+        self.dp_sratio = float(dp_sratio)
+        if dp_mode not in (0, 1, 2, 3):
+            raise InputError(f"LinearModel: dp_mode={dp_mode!r} must be 0, 1, 2 or 3 "
+                             "(PFC's dashpot modes).")
+        self.dp_mode = int(dp_mode)
+
+    @property
+    def friction(self):
+        """True when the model carries a shear force (and so needs shear history)."""
+        return self.fric > 0.0
+
+    @property
+    def damped(self):
+        return self.dp_nratio > 0.0 or self.dp_sratio > 0.0
+
+    def params(self):
+        """The parameters packed for the kernels (see the index constants of this module)."""
+        p = np.zeros(N_PARAMS)
+        p[EMOD] = self.emod or 0.0
+        p[KRATIO] = self.kratio
+        p[KN] = self.kn or 0.0
+        p[KS] = self.ks if self.ks is not None else (self.kn or 0.0) / self.kratio
+        p[FRIC] = self.fric
+        p[DP_N] = self.dp_nratio
+        p[DP_S] = self.dp_sratio
+        p[DP_MODE] = self.dp_mode
+        p[DEFORMABLE] = 1.0 if self.emod is not None else 0.0
+        return p
+
+    def normal_stiffness(self, r1, r2=None, *, dim):
+        """kn [N/m] of a ball-ball contact (radii r1, r2 [m]) or ball-facet (r2=None)."""
+        return stiffness(float(r1), -1.0 if r2 is None else float(r2), self.params(), dim)[0]
+
+    def shear_stiffness(self, r1, r2=None, *, dim):
+        """ks [N/m] of a ball-ball contact or ball-facet contact (r2=None)."""
+        return stiffness(float(r1), -1.0 if r2 is None else float(r2), self.params(), dim)[1]
+
+    def __repr__(self):
+        stiff = f"emod={self.emod:g}" if self.emod is not None else f"kn={self.kn:g}"
+        return (f"LinearModel({stiff}, kratio={self.kratio:g}, fric={self.fric:g}, "
+                f"dp_nratio={self.dp_nratio:g}, dp_sratio={self.dp_sratio:g}, "
+                f"dp_mode={self.dp_mode})")
+
+
+@inline
+def stiffness(r1, r2, law, dim):
+    """(kn, ks) [N/m] of a contact; ``r2 < 0`` marks a ball-facet contact.
+
+    Deformability rule (PFC): kn = A E* / L with A = 2 r (2D) or pi r^2 (3D).
+    """
+    if law[DEFORMABLE] == 0.0:
+        return law[KN], law[KS]
+    if r2 < 0.0:
+        r_bar = r1
+        length = r1
+    else:
+        r_bar = min(r1, r2)
+        length = r1 + r2
+    kn = V.area_of(r_bar, dim) * law[EMOD] / length
+    return kn, kn / law[KRATIO]
+
+
+@inline
+def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction):
+    """Force on body 2 of a contact, and the contact's new shear spring force.
+
+    Implements Eqs. (4)-(9). ``normal`` points from body 1 to body 2, ``delta > 0`` is the
+    overlap (Eq. 2), ``v_rel`` the velocity of body 2 relative to body 1 at the contact
+    point, ``shear`` the shear spring force stored at the previous step (3-vectors).
+
+    Returns ``(force, shear_new, fn_spring, e_slip, e_dashpot)``: the contact force on
+    body 2 [N] (body 1 gets minus it, Eq. 10), the updated shear spring force, the normal
+    spring force, the energy lost to slip and to the dashpots in this step [J].
+    """
+    fn_spring = kn * delta                                  # Eq. (5), never tensile
+    v_n = V.dot(v_rel, normal)
+    fn_dash = 0.0
+    if law[DP_N] > 0.0:
+        fn_dash = -2.0 * law[DP_N] * math.sqrt(m_eff * kn) * v_n
+        mode = law[DP_MODE]
+        if (mode == 1.0 or mode == 3.0) and fn_spring + fn_dash < 0.0:
+            fn_dash = -fn_spring                           # no-tension normal force
+    force = V.scale(normal, fn_spring + fn_dash)            # Eq. (4), normal part
+    e_dash = -fn_dash * v_n * dt
+    e_slip = 0.0
+    shear_new = V.ZERO
+    if friction:
+        v_t = V.sub(v_rel, V.scale(normal, v_n))            # Eq. (6): tangential velocity
+        # Turn the stored force into the current contact plane, keeping its magnitude.
+        old_mag = V.norm(shear)
+        s = V.sub(shear, V.scale(normal, V.dot(shear, normal)))
+        s_mag = V.norm(s)
+        if s_mag > 0.0:
+            s = V.scale(s, old_mag / s_mag)
+        trial = V.sub(s, V.scale(v_t, ks * dt))             # Eqs. (7)-(8): dF = -ks V dt
+        f_max = law[FRIC] * fn_spring                       # Eq. (9): Coulomb limit
+        trial_mag = V.norm(trial)
+        sliding = trial_mag > f_max
+        if sliding:
+            shear_new = V.scale(trial, f_max / trial_mag)
+            e_slip = f_max * (trial_mag - f_max) / ks     # slip distance x force
+        else:
+            shear_new = trial
+        force = V.add(force, shear_new)
+        if law[DP_S] > 0.0:
+            mode = law[DP_MODE]
+            if not (sliding and (mode == 2.0 or mode == 3.0)):
+                cs = 2.0 * law[DP_S] * math.sqrt(m_eff * ks)
+                force = V.sub(force, V.scale(v_t, cs))
+                e_dash += cs * V.dot(v_t, v_t) * dt
+    return force, shear_new, fn_spring, e_slip, e_dash
+
+
+@njit
+def stiffness_of(r1, r2, law, dim):
+    """(kn, ks) arrays for arrays of radii; ``r2 < 0`` marks ball-facet contacts."""
+    kn = np.empty(r1.shape[0])
+    ks = np.empty(r1.shape[0])
+    for c in range(r1.shape[0]):
+        kn[c], ks[c] = stiffness(r1[c], r2[c], law, dim)
+    return kn, ks

@@ -1,0 +1,127 @@
+"""The law of motion, Eqs. (11)-(14), integrated by centred differences.
+
+Written in velocity-Verlet form, which is the same scheme as PFC's leapfrog (identical
+positions) but keeps velocities synchronised with positions at the end of every cycle::
+
+    v(t + dt/2) = v(t) + a(t) dt/2          first half kick   (Eqs. 11, 13/14)
+    x(t + dt)   = x(t) + v(t + dt/2) dt     drift
+    ... contact detection and forces at x(t + dt) ...
+    v(t + dt)   = v(t + dt/2) + a(t + dt) dt/2   second half kick
+
+Translation (Eq. 11): m a = F + m g. Rotation (Eq. 12-14): balls have isotropic inertia
+I = beta m R^2 (beta = 1/2 disc, 2/5 sphere), so Euler's equations (Eq. 13) lose their
+gyroscopic terms and reduce to I dw/dt = M in both dimensions.
+
+Local damping (PFC): each force component gets ``-alpha |F_k| sign(v_k)``.
+"""
+import functools
+import math
+
+from . import _vec as V
+from ._jit import inline, pjit, prange
+
+
+@inline
+def _damped(f, v, alpha):
+    """Add PFC's local damping force -alpha |F_k| sign(v_k) to each component of f."""
+    return (f[0] - alpha * abs(f[0]) * math.copysign(1.0, v[0]) * (v[0] != 0.0),
+            f[1] - alpha * abs(f[1]) * math.copysign(1.0, v[1]) * (v[1] != 0.0),
+            f[2] - alpha * abs(f[2]) * math.copysign(1.0, v[2]) * (v[2] != 0.0))
+
+
+@functools.lru_cache(maxsize=None)
+def motion_kernels(dim, rotation):
+    """Compiled ``(gather, kick, drift)`` kernels for one dimension.
+
+    ``gather`` sums the pair and facet forces on each ball into ``force``/``torque``
+    (Eq. 10, one body owns each sum, so the parallel loop has no races) and adds gravity.
+    ``kick`` advances velocities by ``a dt_kick`` (Eqs. 11-14), returning the energy taken
+    by local damping and the work of fixity constraints [J], and a bound on the next
+    step's length relative to each radius. ``drift`` moves the balls and
+    returns the largest displacement since the last neighbour build [m] (inf on NaN) and
+    the largest step length relative to the radius.
+    """
+
+    @pjit
+    def gather(mass, gravity, row_start, other_start, other_pair, wall_start, pair_force,
+               torque_i, torque_j, wall_force, wall_torque, force, torque):
+        n = force.shape[0]
+        g = V.load(gravity.reshape(1, gravity.shape[0]), 0, dim)
+        for i in prange(n):
+            f = V.scale(g, mass[i])                          # Eq. (11): body force m g
+            m = V.ZERO
+            for p in range(row_start[i], row_start[i + 1]):  # i owns p: -F (Eq. 10)
+                f = V.sub(f, V.load(pair_force, p, dim))
+                if rotation:
+                    m = V.add(m, V.load_angular(torque_i, p, dim))
+            for q in range(other_start[i], other_start[i + 1]):
+                p = other_pair[q]                            # i is the other ball: +F
+                f = V.add(f, V.load(pair_force, p, dim))
+                if rotation:
+                    m = V.add(m, V.load_angular(torque_j, p, dim))
+            for c in range(wall_start[i], wall_start[i + 1]):
+                f = V.add(f, V.load(wall_force, c, dim))
+                if rotation:
+                    m = V.add(m, V.load_angular(wall_torque, c, dim))
+            V.store(force, i, f, dim)
+            if rotation:
+                V.store_angular(torque, i, m, dim)
+
+    @pjit
+    def kick(vel, omega, mass, inertia, radius, fixed, force, torque, alpha, dt_kick, dt_full):
+        n = vel.shape[0]
+        damping_loss = 0.0
+        fixity_work = 0.0
+        step = 0.0
+        for i in prange(n):
+            v = V.load(vel, i, dim)
+            f = V.load(force, i, dim)
+            w = V.load_angular(omega, i, dim) if rotation else V.ZERO
+            mo = V.load_angular(torque, i, dim) if rotation else V.ZERO
+            if fixed[i]:                                     # held velocity
+                fixity_work -= (V.dot(f, v) + V.dot(mo, w)) * dt_kick
+                step = max(step, V.norm(v) * dt_full / radius[i])
+                continue
+            if alpha > 0.0:
+                fd = _damped(f, v, alpha)
+                md = _damped(mo, w, alpha) if rotation else V.ZERO
+            else:
+                fd = f
+                md = mo
+            v_new = V.add(v, V.scale(fd, dt_kick / mass[i]))  # Eq. (11)
+            V.store(vel, i, v_new, dim)
+            loss = 0.0
+            if alpha > 0.0:
+                v_mid = V.scale(V.add(v, v_new), 0.5)
+                loss -= V.dot(V.sub(fd, f), v_mid) * dt_kick
+            if rotation:
+                w_new = V.add(w, V.scale(md, dt_kick / inertia[i]))  # Eqs. (12)-(14)
+                V.store_angular(omega, i, w_new, dim)
+                if alpha > 0.0:
+                    w_mid = V.scale(V.add(w, w_new), 0.5)
+                    loss -= V.dot(V.sub(md, mo), w_mid) * dt_kick
+            else:
+                w_new = V.ZERO
+            damping_loss += loss
+            a = V.norm(V.scale(f, 0.5 * dt_full / mass[i]))
+            step = max(step, (V.norm(v_new) + a) * dt_full / radius[i])
+        return damping_loss, fixity_work, step
+
+    @pjit
+    def drift(pos, vel, radius, pos_at_build, dt):
+        n = pos.shape[0]
+        moved2 = 0.0
+        step = 0.0
+        for i in prange(n):
+            v = V.load(vel, i, dim)
+            x = V.add(V.load(pos, i, dim), V.scale(v, dt))
+            V.store(pos, i, x, dim)
+            d = V.sub(x, V.load(pos_at_build, i, dim))
+            d2 = V.dot(d, d)
+            if not d2 < math.inf:                            # NaN or inf: force a check
+                d2 = math.inf
+            moved2 = max(moved2, d2)
+            step = max(step, V.norm(v) * dt / radius[i])
+        return math.sqrt(moved2), step
+
+    return gather, kick, drift

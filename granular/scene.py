@@ -1,0 +1,236 @@
+"""Scene: what exists. Balls as a validated structure of arrays, walls, gravity, domain.
+
+Every input is checked when it is added, so that a compiled kernel never sees a bad value.
+Balls are the pieces every body is made of; clumps (rigid pebble groups) and bonded
+clusters will group pieces into bodies without changing the ball arrays.
+"""
+import numpy as np
+
+from . import _vec
+from .errors import InputError
+from .walls import Wall
+
+
+class Balls:
+    """Ball state as plain arrays (structure of arrays), SI units.
+
+    Attributes
+    ----------
+    pos : (n, dim) [m]
+    vel : (n, dim) [m/s]
+    omega : (n,) in 2D or (n, 3) in 3D [rad/s]
+    radius, density, mass, inertia : (n,) [m], [kg/m^3], [kg], [kg m^2]
+        2D discs have unit thickness (PFC2D): m = rho pi R^2 * 1 m, I = m R^2 / 2;
+        3D spheres: m = rho 4/3 pi R^3, I = 2/5 m R^2.
+    fixed : (n,) bool
+        Balls whose velocity and spin are held at their current values.
+    force, torque : (n, dim), (n,) or (n, 3) [N], [N m]
+        Total force (contacts and gravity) and moment at the current time.
+    """
+
+    def __init__(self, dim):
+        self.dim = dim
+        self.pos = np.zeros((0, dim))
+        self.vel = np.zeros((0, dim))
+        self.angular = np.zeros((0, _vec.angular_dim(dim)))
+        self.radius = np.zeros(0)
+        self.density = np.zeros(0)
+        self.fixed = np.zeros(0, dtype=np.bool_)
+        self.force = np.zeros((0, dim))
+        self.torque_angular = np.zeros((0, _vec.angular_dim(dim)))
+        self._update_mass()
+
+    def __len__(self):
+        return self.pos.shape[0]
+
+    @property
+    def n(self):
+        return len(self)
+
+    @property
+    def omega(self):
+        """Angular velocity [rad/s]: (n,) about z in 2D, (n, 3) in 3D (a writable view)."""
+        return self.angular[:, 0] if self.dim == 2 else self.angular
+
+    @property
+    def torque(self):
+        """Moment [N m]: (n,) in 2D, (n, 3) in 3D."""
+        return self.torque_angular[:, 0] if self.dim == 2 else self.torque_angular
+
+    def _update_mass(self):
+        self.mass = self.density * _vec.ball_volume(self.radius, self.dim)
+        self.inertia = _vec.inertia_factor(self.dim) * self.mass * self.radius**2
+
+    def append(self, pos, vel, angular, radius, density, fixed):
+        self.pos = np.concatenate([self.pos, pos])
+        self.vel = np.concatenate([self.vel, vel])
+        self.angular = np.concatenate([self.angular, angular])
+        self.radius = np.concatenate([self.radius, radius])
+        self.density = np.concatenate([self.density, density])
+        self.fixed = np.concatenate([self.fixed, fixed])
+        self.force = np.zeros_like(self.pos)
+        self.torque_angular = np.zeros_like(self.angular)
+        self._update_mass()
+
+    def keep(self, mask):
+        """Keep only the balls where ``mask`` is True (used when balls leave the domain)."""
+        for name in ("pos", "vel", "angular", "radius", "density", "fixed", "force",
+                     "torque_angular"):
+            setattr(self, name, np.ascontiguousarray(getattr(self, name)[mask]))
+        self._update_mass()
+
+    def copy(self):
+        other = Balls(self.dim)
+        for name in ("pos", "vel", "angular", "radius", "density", "fixed", "force",
+                     "torque_angular"):
+            setattr(other, name, getattr(self, name).copy())
+        other._update_mass()
+        return other
+
+
+def _per_ball(name, value, n, *, positive=True):
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise InputError(f"add_balls: {name} must be a number or an array of shape ({n},) "
+                         f"(one per ball); got shape {arr.shape}.")
+    if not np.all(np.isfinite(arr)):
+        bad = np.flatnonzero(~np.isfinite(arr))[:5].tolist()
+        raise InputError(f"add_balls: {name} has NaN or inf at balls {bad}; give finite values.")
+    if positive and np.any(arr <= 0):
+        bad = np.flatnonzero(arr <= 0)[:5].tolist()
+        raise InputError(f"add_balls: {name} must be > 0; balls {bad} have "
+                         f"{arr[bad].tolist()}. Use positive SI values ({_UNITS[name]}).")
+    return arr
+
+
+_UNITS = {"radius": "m", "density": "kg/m^3"}
+
+
+def _vectors(name, value, n, width, shape_text):
+    if value is None:
+        return np.zeros((n, width))
+    arr = np.asarray(value, dtype=float)
+    if arr.shape == (width,) and n != width:
+        arr = np.broadcast_to(arr, (n, width))
+    if width == 1 and arr.shape == (n,):
+        arr = arr.reshape(n, 1)
+    if arr.shape != (n, width):
+        raise InputError(f"add_balls: {name} must have shape {shape_text}; got {arr.shape}.")
+    if not np.all(np.isfinite(arr)):
+        bad = np.flatnonzero(~np.all(np.isfinite(arr), axis=1))[:5].tolist()
+        raise InputError(f"add_balls: {name} has NaN or inf at balls {bad}; give finite values.")
+    return np.array(arr, dtype=float)
+
+
+class Scene:
+    """Everything that exists in a model: balls, walls, gravity and the model domain.
+
+    Parameters
+    ----------
+    dim : {2, 3}
+        2: discs of unit thickness in the x-y plane (gravity along -y); 3: spheres.
+    gravity : sequence of dim floats [m/s^2]
+        Default ``(0, -9.81)`` in 2D and ``(0, 0, -9.81)`` in 3D.
+    domain : (lo, hi), optional
+        The model domain [m]. Bodies cannot leave it: a ball that does is removed or stops
+        the run (``Simulation(on_exit=...)``). Default: the walls' bounding box (or the
+        balls') enlarged by 10 % of its size on every side.
+    rotation : bool
+        Whether balls rotate (default True). ``False`` skips all rotational work.
+
+    Examples
+    --------
+    >>> import granular as gr
+    >>> scene = gr.Scene(dim=2)
+    >>> ids = scene.add_balls([[0.0, 0.1]], radius=0.01, density=2500.0)
+    >>> scene.balls.mass.round(5)
+    array([0.7854])
+    """
+
+    def __init__(self, dim, gravity=None, domain=None, rotation=True):
+        if dim not in (2, 3):
+            raise InputError(f"Scene: dim={dim!r} must be 2 (discs) or 3 (spheres).")
+        self.dim = int(dim)
+        if gravity is None:
+            gravity = (0.0, -9.81) if dim == 2 else (0.0, 0.0, -9.81)
+        g = np.asarray(gravity, dtype=float)
+        if g.shape != (dim,) or not np.all(np.isfinite(g)):
+            raise InputError(f"Scene: gravity must be {dim} finite numbers [m/s^2] for "
+                             f"dim={dim}; got {gravity!r}.")
+        self.gravity = g
+        self.rotation = bool(rotation)
+        self.balls = Balls(self.dim)
+        self.walls = []
+        self._domain = None
+        if domain is not None:
+            lo, hi = (np.asarray(a, dtype=float) for a in domain)
+            if lo.shape != (dim,) or hi.shape != (dim,) or np.any(hi <= lo):
+                raise InputError(f"Scene: domain must be (lo, hi) with {dim} coordinates "
+                                 f"each and hi > lo; got {domain!r}.")
+            self._domain = (lo, hi)
+
+    def add_balls(self, pos, radius, density=2650.0, vel=None, omega=None, fixed=False):
+        """Add balls; returns their indices.
+
+        Parameters
+        ----------
+        pos : (n, dim) array [m]
+        radius : float or (n,) array [m], > 0
+        density : float or (n,) array [kg/m^3], > 0
+        vel : (n, dim) array [m/s], optional
+        omega : (n,) array (2D) or (n, 3) array (3D) [rad/s], optional
+        fixed : bool or (n,) bool array
+            Hold these balls' velocity and spin (they still move with it).
+        """
+        dim = self.dim
+        pos = np.asarray(pos, dtype=float)
+        if pos.ndim == 1 and pos.shape == (dim,):
+            pos = pos.reshape(1, dim)
+        if pos.ndim != 2 or pos.shape[1] != dim:
+            raise InputError(f"add_balls: pos must have shape (n, {dim}) for a {dim}D scene; "
+                             f"got {pos.shape}.")
+        n = pos.shape[0]
+        if n == 0:
+            raise InputError("add_balls: pos is empty; give at least one ball.")
+        pos = _vectors("pos", pos, n, dim, f"(n, {dim})")
+        radius = _per_ball("radius", radius, n)
+        density = _per_ball("density", density, n)
+        vel = _vectors("vel", vel, n, dim, f"(n, {dim}) [m/s]")
+        w = _vec.angular_dim(dim)
+        omega = _vectors("omega", omega, n, w, "(n,) in 2D" if dim == 2 else "(n, 3) in 3D")
+        fixed = np.broadcast_to(np.asarray(fixed, dtype=bool), (n,)).copy()
+        first = len(self.balls)
+        self.balls.append(pos, vel, omega, radius, density, fixed)
+        return np.arange(first, first + n)
+
+    def add_wall(self, wall):
+        """Add a :class:`~granular.walls.Wall`; returns its index."""
+        if not isinstance(wall, Wall):
+            raise InputError(f"add_wall: expected a granular.walls.Wall, got {type(wall).__name__}. "
+                             "Build one with gr.walls.box(...), gr.walls.baffle(...) or Wall(facets).")
+        if wall.dim != self.dim:
+            raise InputError(f"add_wall: wall {wall.name!r} is {wall.dim}D but the scene is "
+                             f"{self.dim}D.")
+        self.walls.append(wall)
+        return len(self.walls) - 1
+
+    @property
+    def domain(self):
+        """(lo, hi) of the model domain [m]."""
+        if self._domain is not None:
+            return self._domain
+        pts = [w.facets.reshape(-1, self.dim) for w in self.walls]
+        if not pts and len(self.balls):
+            pts = [self.balls.pos - self.balls.radius[:, None], self.balls.pos + self.balls.radius[:, None]]
+        if not pts:
+            return (np.full(self.dim, -1.0), np.full(self.dim, 1.0))
+        allp = np.concatenate(pts)
+        lo, hi = allp.min(axis=0), allp.max(axis=0)
+        pad = 0.1 * np.maximum(hi - lo, 1e-3)
+        return (lo - pad, hi + pad)
+
+    def __repr__(self):
+        return (f"Scene(dim={self.dim}, balls={len(self.balls)}, walls={len(self.walls)}, "
+                f"gravity={self.gravity.tolist()})")

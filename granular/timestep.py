@@ -1,0 +1,55 @@
+"""Critical timestep of the explicit scheme, estimated from masses and stiffnesses.
+
+Following PFC, each ball is treated as a mass on the springs of its contacts::
+
+    dt_tran = sqrt(m / sum(kn + ks)),    dt_rot = sqrt(I / sum(ks R^2))
+
+Before a run the contacts are not known, so the a-priori estimate assumes every ball
+carries ``coordination = 2 dim`` contacts (a dense packing) of the stiffest kind it can
+have (a wall contact where the scene has walls). A single contact of a pair is stable
+with leapfrog for dt < 2 sqrt(m_eff / k); this estimate keeps a margin above that for the
+collective modes of a packing.
+"""
+import numpy as np
+
+from .contact.linear import stiffness_of
+
+
+def critical_timestep(balls, model, dim, has_walls, rotation=True, coordination=None):
+    """A-priori critical timestep [s] of a scene (see module docstring).
+
+    Examples
+    --------
+    >>> import granular as gr
+    >>> s = gr.Scene(dim=2)
+    >>> _ = s.add_balls([[0.0, 0.0]], radius=0.01, density=1000.0)
+    >>> dt = critical_timestep(s.balls, gr.LinearModel(kn=1e5), 2, has_walls=False)
+    >>> round(dt / np.sqrt(s.balls.mass[0] / (4 * 1e5)), 6)
+    1.0
+    """
+    if len(balls) == 0:
+        return np.inf
+    z = 2 * dim if coordination is None else coordination
+    r = balls.radius
+    partner = -np.ones_like(r) if has_walls else r
+    kn, ks = stiffness_of(r, partner, model.params(), dim)
+    dt = np.sqrt(balls.mass / (z * (kn + (ks if model.friction else 0.0)))).min()
+    if rotation and model.friction:
+        dt = min(dt, np.sqrt(balls.inertia / (z * ks * r**2)).min())
+    return float(dt)
+
+
+def contact_duration(model, r1, r2=None, m1=None, m2=None, *, dim):
+    """Duration [s] of an undamped linear contact: pi sqrt(m_eff / kn)."""
+    kn = model.normal_stiffness(r1, r2, dim=dim)
+    m_eff = m1 if m2 is None else m1 * m2 / (m1 + m2)
+    return float(np.pi * np.sqrt(m_eff / kn))
+
+
+def restitution(damping_ratio):
+    """Coefficient of restitution of a linear spring-dashpot contact (dp_mode 0)."""
+    z = float(damping_ratio)
+    return float(np.exp(-z * np.pi / np.sqrt(1.0 - z * z)))
+
+
+__all__ = ["critical_timestep", "contact_duration", "restitution"]

@@ -1,0 +1,159 @@
+"""Walls: rigid sets of facets (segments in 2D, triangles in 3D) that move as prescribed.
+
+Walls have no mass; their motion is given by the user (a constant velocity, a function of
+time, a removal time). Helpers build the shapes the source study needs: an axis-aligned box
+(the model box, Fig. 5) and a plane baffle.
+"""
+import numpy as np
+
+from .errors import InputError
+
+
+class Wall:
+    """A rigid wall made of facets, with a prescribed translational velocity.
+
+    Parameters
+    ----------
+    facets : (k, dim, dim) array [m]
+        ``k`` facets of ``dim`` vertices each: segments (2D) or triangles (3D).
+    velocity : sequence of dim floats, or callable ``t -> velocity``, optional
+        Translational velocity [m/s] (default at rest); a callable is evaluated every step.
+    remove_at : float, optional
+        Time [s] at which the wall disappears (e.g. a baffle pulled out instantly).
+    name : str, optional
+
+    Examples
+    --------
+    >>> floor = Wall([[[0.0, 0.0], [1.0, 0.0]]], name="floor")
+    >>> floor.dim, floor.n_facets
+    (2, 1)
+    """
+
+    def __init__(self, facets, velocity=None, remove_at=None, name=None):
+        facets = np.array(facets, dtype=float)
+        if facets.ndim != 3 or facets.shape[1] != facets.shape[2] or facets.shape[1] not in (2, 3):
+            raise InputError(
+                f"Wall {name or ''}: facets must have shape (k, 2, 2) for 2D segments or "
+                f"(k, 3, 3) for 3D triangles; got {facets.shape}.")
+        if facets.shape[0] == 0:
+            raise InputError(f"Wall {name or ''}: a wall needs at least one facet.")
+        if not np.all(np.isfinite(facets)):
+            raise InputError(f"Wall {name or ''}: facet vertices contain NaN or inf.")
+        self.dim = facets.shape[1]
+        self.facets = facets
+        self.name = name
+        self._check_degenerate()
+        if callable(velocity):
+            self.velocity_function = velocity
+            self._velocity = self._checked_velocity(velocity(0.0))
+        else:
+            self.velocity_function = None
+            self._velocity = self._checked_velocity(
+                np.zeros(self.dim) if velocity is None else velocity)
+        if remove_at is not None:
+            remove_at = float(remove_at)
+            if not np.isfinite(remove_at) or remove_at < 0:
+                raise InputError(f"Wall {name or ''}: remove_at={remove_at} must be a "
+                                 "finite time >= 0 [s].")
+        self.remove_at = remove_at
+
+    @property
+    def n_facets(self):
+        return self.facets.shape[0]
+
+    def velocity(self, t):
+        """Velocity [m/s] at time ``t`` [s]."""
+        if self.velocity_function is None:
+            return self._velocity
+        return self._checked_velocity(self.velocity_function(t))
+
+    def _checked_velocity(self, v):
+        v = np.asarray(v, dtype=float)
+        if v.shape != (self.dim,) or not np.all(np.isfinite(v)):
+            raise InputError(f"Wall {self.name or ''}: velocity must be {self.dim} finite "
+                             f"numbers [m/s]; got {v!r}.")
+        return v
+
+    def _check_degenerate(self):
+        f = self.facets
+        if self.dim == 2:
+            size = np.linalg.norm(f[:, 1] - f[:, 0], axis=1)
+            what = "zero length"
+        else:
+            size = np.linalg.norm(np.cross(f[:, 1] - f[:, 0], f[:, 2] - f[:, 0]), axis=1)
+            what = "zero area (collinear vertices)"
+        scale = max(np.abs(f).max(), 1e-300)
+        bad = np.flatnonzero(size <= 1e-12 * scale * (scale if self.dim == 3 else 1.0))
+        if bad.size:
+            raise InputError(f"Wall {self.name or ''}: facets {bad.tolist()} have {what}; "
+                             "remove them or fix their vertices.")
+
+    def __repr__(self):
+        return f"Wall(name={self.name!r}, dim={self.dim}, facets={self.n_facets})"
+
+
+def _rectangle(corner, u, v):
+    """Two triangles spanning the rectangle corner, corner+u, corner+u+v, corner+v."""
+    a, b, c, d = corner, corner + u, corner + u + v, corner + v
+    return [[a, b, c], [a, c, d]]
+
+
+def box(lo, hi, open_top=True, name="box"):
+    """An axis-aligned box from corner ``lo`` to ``hi`` [m] (the model box of Fig. 5).
+
+    2D: floor, left and right sides (and a lid unless ``open_top``). 3D: the same as
+    rectangles of two triangles each, plus front and back. The last axis is vertical.
+    """
+    lo = np.asarray(lo, dtype=float)
+    hi = np.asarray(hi, dtype=float)
+    if lo.shape != hi.shape or lo.shape not in ((2,), (3,)):
+        raise InputError(f"box: lo and hi must both have 2 (2D) or 3 (3D) coordinates; "
+                         f"got {lo.shape} and {hi.shape}.")
+    if np.any(hi <= lo):
+        raise InputError(f"box: need hi > lo on every axis; got lo={lo}, hi={hi}.")
+    if lo.size == 2:
+        (x0, y0), (x1, y1) = lo, hi
+        facets = [[[x0, y0], [x1, y0]], [[x0, y1], [x0, y0]], [[x1, y0], [x1, y1]]]
+        if not open_top:
+            facets.append([[x1, y1], [x0, y1]])
+        return Wall(facets, name=name)
+    size = hi - lo
+    ex, ey, ez = np.diag(size)
+    facets = []
+    facets += _rectangle(lo, ex, ey)                  # floor
+    facets += _rectangle(lo, ey, ez)                  # x = lo
+    facets += _rectangle(lo + ex, ey, ez)             # x = hi
+    facets += _rectangle(lo, ex, ez)                  # y = lo
+    facets += _rectangle(lo + ey, ex, ez)             # y = hi
+    if not open_top:
+        facets += _rectangle(lo + ez, ex, ey)
+    return Wall(facets, name=name)
+
+
+def baffle(x, lo, hi, velocity=None, remove_at=None, name="baffle"):
+    """A plane baffle normal to the first axis at ``x`` [m], spanning ``lo``..``hi``.
+
+    ``lo``/``hi`` are the extents of the remaining axes: ``(z0,)``/``(z1,)`` in 2D or
+    ``(y0, z0)``/``(y1, z1)`` in 3D. Use ``remove_at`` for an instant withdrawal, or
+    ``velocity`` (e.g. ``lift(speed)``) to pull it out.
+    """
+    lo = np.atleast_1d(np.asarray(lo, dtype=float))
+    hi = np.atleast_1d(np.asarray(hi, dtype=float))
+    if lo.shape != hi.shape or lo.size not in (1, 2) or np.any(hi <= lo):
+        raise InputError("baffle: lo/hi are the extents of the other axes, (z,) in 2D or "
+                         f"(y, z) in 3D, with hi > lo; got lo={lo}, hi={hi}.")
+    if lo.size == 1:
+        facets = [[[x, lo[0]], [x, hi[0]]]]
+    else:
+        corner = np.array([x, lo[0], lo[1]])
+        facets = _rectangle(corner, np.array([0, hi[0] - lo[0], 0.0]),
+                            np.array([0, 0, hi[1] - lo[1]]))
+    return Wall(facets, velocity=velocity, remove_at=remove_at, name=name)
+
+
+def lift(speed, dim, start=0.0):
+    """A velocity function moving a wall up (last axis) at ``speed`` [m/s] from ``start`` [s]."""
+    up = np.zeros(dim)
+    up[-1] = float(speed)
+    rest = np.zeros(dim)
+    return lambda t: up if t >= start else rest
