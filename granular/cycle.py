@@ -36,8 +36,11 @@ class Simulation:
     dt : float, optional
         Timestep [s]. Default: ``safety`` x :meth:`critical_timestep`. A dt above the
         critical estimate raises :class:`~granular.errors.InputError` unless ``force_dt``.
+    safety : float
+        Fraction of the critical timestep used when ``dt`` is None (default 0.5: about 20
+        steps per ball-ball contact with the paper's parameters, energy residual ~1 %).
     skin : float, optional
-        Verlet skin [m] (default 0.1 x the smallest radius... at least 1e-12 m).
+        Verlet skin [m] (default 0.1 x the smallest radius).
     local_damping : float
         PFC's local damping coefficient alpha in [0, 1) (default 0).
     on_exit : {'error', 'remove'}
@@ -61,7 +64,7 @@ class Simulation:
         Cycles run so far.
     """
 
-    def __init__(self, scene, model, dt=None, skin=None, local_damping=0.0, safety=0.8,
+    def __init__(self, scene, model, dt=None, skin=None, local_damping=0.0, safety=0.5,
                  force_dt=False, on_exit="error", max_overlap=0.5, max_step=0.25,
                  max_initial_overlap=0.25):
         if not isinstance(scene, Scene):
@@ -242,13 +245,15 @@ class Simulation:
         b = self.balls
         row_start, pair_j, _, _ = self._pairs
         strain, slip, dash, worst = self._ball_ball(
-            b.pos, b.vel, b.angular, b.radius, b.mass, row_start, pair_j, self._shear,
+            b.pos, b.vel, b.angular, b.radius, b.mass, b.inertia, b.force, b.torque_angular,
+            row_start, pair_j, self._shear,
             self.law, self.dt, self._pair_force, self._torque_i, self._torque_j)
         power = 0.0
         if self.n_facets:
             wall_start, wall_facet = self._facet_rows
             s2, sl2, d2, power, worst2 = self._ball_facet(
-                b.pos, b.vel, b.angular, b.radius, b.mass, wall_start, wall_facet,
+                b.pos, b.vel, b.angular, b.radius, b.mass, b.inertia, b.force,
+                b.torque_angular, wall_start, wall_facet,
                 self.facets, self.facet_wall, self.wall_velocity, self._wall_history,
                 self.law, self.dt, self._wall_point, self._wall_dist, self._wall_accepted,
                 self._wall_force, self._wall_torque)

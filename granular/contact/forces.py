@@ -9,13 +9,33 @@ import functools
 import math
 
 from .. import _vec as V
-from .._jit import pjit, prange
+from .._jit import inline, pjit, prange
 from ..geometry import closest_on_facet, facet_normal
-from .linear import linear_law, stiffness
+from .linear import damped, linear_law, stiffness
 
 #: Two wall contacts of one ball and one wall are the same contact (a mesh seam) when the
 #: second closest point lies within this fraction of R of the first contact's tangent plane.
 SEAM_TOLERANCE = 1e-6
+
+
+@inline
+def relative_velocity(v_1, w_1, v_2, w_2, normal, arm_1, arm_2):
+    """Velocity of body 2 relative to body 1 at the contact point (Eq. 6).
+
+    The contact point is ``arm_1`` from body 1's centre along ``normal`` and ``arm_2``
+    from body 2's centre against it: v_rel = (v2 + w2 x (-arm_2 n)) - (v1 + w1 x (arm_1 n)).
+    In 2D its tangential part is Eq. (6)'s V^s = (v2 - v1).t - w2 arm_2 - w1 arm_1.
+    """
+    return V.sub(V.sub(v_2, V.cross(w_2, V.scale(normal, arm_2))),
+                 V.add(v_1, V.cross(w_1, V.scale(normal, arm_1))))
+
+
+@inline
+def _spun(w, torque, inertia, i, h, dim, rotation):
+    """Angular velocity advanced by half a step with the current moment (for v_sync)."""
+    if not rotation:
+        return V.ZERO
+    return V.add(w, V.scale(V.load_angular(torque, i, dim), h / inertia[i]))
 
 
 @functools.lru_cache(maxsize=None)
@@ -35,8 +55,8 @@ def ball_ball_kernel(dim, friction, rotation):
     """
 
     @pjit
-    def ball_ball_forces(pos, vel, omega, radius, mass, row_start, pair_j, shear, law, dt,
-                         pair_force, torque_i, torque_j):
+    def ball_ball_forces(pos, vel, omega, radius, mass, inertia, force_now, torque_now,
+                         row_start, pair_j, shear, law, dt, pair_force, torque_i, torque_j):
         n = pos.shape[0]
         strain = 0.0
         e_slip = 0.0
@@ -64,16 +84,23 @@ def ball_ball_kernel(dim, friction, rotation):
                 normal = V.scale(d, 1.0 / dist)
                 arm_i = radius[i] - 0.5 * delta              # Eq. (3): |x_C - x_i|
                 arm_j = radius[j] - 0.5 * delta
-                v_rel = V.sub(V.load(vel, j, dim), v_i)
-                if rotation:
-                    w_j = V.load_angular(omega, j, dim)
-                    v_rel = V.sub(v_rel, V.add(V.cross(w_j, V.scale(normal, arm_j)),
-                                               V.cross(w_i, V.scale(normal, arm_i))))
+                v_j = V.load(vel, j, dim)
+                w_j = V.load_angular(omega, j, dim) if rotation else V.ZERO
+                v_rel = relative_velocity(v_i, w_i, v_j, w_j, normal, arm_i, arm_j)
+                v_sync = v_rel
+                if damped(law):
+                    h = 0.5 * dt
+                    v_sync = relative_velocity(
+                        V.add(v_i, V.scale(V.load(force_now, i, dim), h / mass[i])),
+                        _spun(w_i, torque_now, inertia, i, h, dim, rotation),
+                        V.add(v_j, V.scale(V.load(force_now, j, dim), h / mass[j])),
+                        _spun(w_j, torque_now, inertia, j, h, dim, rotation),
+                        normal, arm_i, arm_j)
                 kn, ks = stiffness(radius[i], radius[j], law, dim)
                 m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
                 old = V.load(shear, p, dim) if friction else V.ZERO
                 force, new, fn, slip, dash = linear_law(normal, delta, v_rel, old, kn, ks,
-                                                        m_eff, law, dt, friction)
+                                                        m_eff, law, dt, friction, v_sync)
                 V.store(pair_force, p, force, dim)           # Eq. (10): +F on j, -F on i
                 e_strain = 0.5 * fn * fn / kn
                 if friction:
@@ -108,9 +135,9 @@ def ball_facet_kernel(dim, friction, rotation):
     """
 
     @pjit
-    def ball_facet_forces(pos, vel, omega, radius, mass, wall_start, wall_facet, facets,
-                          facet_wall, wall_vel, history, law, dt, point, dist_of, accepted,
-                          wall_force, wall_torque):
+    def ball_facet_forces(pos, vel, omega, radius, mass, inertia, force_now, torque_now,
+                          wall_start, wall_facet, facets, facet_wall, wall_vel, history, law,
+                          dt, point, dist_of, accepted, wall_force, wall_torque):
         n = pos.shape[0]
         flag = history.shape[1] - 1
         strain = 0.0
@@ -165,10 +192,14 @@ def ball_facet_kernel(dim, friction, rotation):
                 delta = r - dist                             # Eq. (2), ball-facet
                 arm = r - 0.5 * delta                        # Eq. (3)
                 v_wall = V.load(wall_vel, facet_wall[f], dim)
-                v_ball = v
-                if rotation:
-                    v_ball = V.add(v, V.cross(w, V.scale(normal, arm)))
-                v_rel = V.sub(v_wall, v_ball)
+                v_rel = relative_velocity(v, w, v_wall, V.ZERO, normal, arm, 0.0)
+                v_sync = v_rel
+                if damped(law):
+                    h = 0.5 * dt
+                    v_sync = relative_velocity(
+                        V.add(v, V.scale(V.load(force_now, i, dim), h / mass[i])),
+                        _spun(w, torque_now, inertia, i, h, dim, rotation),
+                        v_wall, V.ZERO, normal, arm, 0.0)
                 kn, ks = stiffness(r, -1.0, law, dim)
                 old = V.ZERO
                 if friction:
@@ -181,7 +212,7 @@ def ball_facet_kernel(dim, friction, rotation):
                                 old = V.load(history, s, dim)
                                 break
                 force, new, fn, slip, dash = linear_law(normal, delta, v_rel, old, kn, ks,
-                                                        mass[i], law, dt, friction)
+                                                        mass[i], law, dt, friction, v_sync)
                 on_ball = V.scale(force, -1.0)               # Eq. (10): the wall gets +F
                 V.store(wall_force, c, on_ball, dim)
                 if rotation:

@@ -153,12 +153,15 @@ def stiffness(r1, r2, law, dim):
 
 
 @inline
-def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction):
+def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction, v_sync):
     """Force on body 2 of a contact, and the contact's new shear spring force.
 
     Implements Eqs. (4)-(9). ``normal`` points from body 1 to body 2, ``delta > 0`` is the
     overlap (Eq. 2), ``v_rel`` the velocity of body 2 relative to body 1 at the contact
-    point, ``shear`` the shear spring force stored at the previous step (3-vectors).
+    point (at the half step, as in PFC's leapfrog), ``shear`` the shear spring force stored
+    at the previous step (3-vectors). ``v_sync`` is ``v_rel`` estimated at the force's own
+    time; it only books the dashpot's dissipation (power F_d . v), which stays second-order
+    accurate that way.
 
     Returns ``(force, shear_new, fn_spring, e_slip, e_dashpot)``: the contact force on
     body 2 [N] (body 1 gets minus it, Eq. 10), the updated shear spring force, the normal
@@ -173,7 +176,7 @@ def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction):
         if (mode == 1.0 or mode == 3.0) and fn_spring + fn_dash < 0.0:
             fn_dash = -fn_spring                           # no-tension normal force
     force = V.scale(normal, fn_spring + fn_dash)            # Eq. (4), normal part
-    e_dash = -fn_dash * v_n * dt
+    e_dash = -fn_dash * V.dot(v_sync, normal) * dt
     e_slip = 0.0
     shear_new = V.ZERO
     if friction:
@@ -199,8 +202,15 @@ def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction):
             if not (sliding and (mode == 2.0 or mode == 3.0)):
                 cs = 2.0 * law[DP_S] * math.sqrt(m_eff * ks)
                 force = V.sub(force, V.scale(v_t, cs))
-                e_dash += cs * V.dot(v_t, v_t) * dt
+                v_t_sync = V.sub(v_sync, V.scale(normal, V.dot(v_sync, normal)))
+                e_dash += cs * V.dot(v_t, v_t_sync) * dt
     return force, shear_new, fn_spring, e_slip, e_dash
+
+
+@inline
+def damped(law):
+    """True when the law has a dashpot."""
+    return law[DP_N] > 0.0 or law[DP_S] > 0.0
 
 
 @njit

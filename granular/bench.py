@@ -1,0 +1,146 @@
+"""``granular bench``: particle-steps per second on settled piles, compile times, memory.
+
+Figures are medians of several timed runs; the thread counts alternate within one
+process so that their ratio is measured under the same machine load. Cold compile time
+is measured in a fresh process with an empty numba cache, the cached start in a second
+fresh process.
+"""
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import tracemalloc
+
+import numba
+import numpy as np
+
+from .contact.linear import LinearModel
+from .cycle import Simulation
+from .scenes.pile import lattice_pile
+
+_STARTUP = r"""
+import time
+t0 = time.perf_counter()
+import numpy as np
+import granular as gr
+from granular.scenes import lattice_pile
+t1 = time.perf_counter()
+out = []
+for dim in (2, 3):
+    t = time.perf_counter()
+    sim = gr.Simulation(lattice_pile(dim, 50), gr.LinearModel(emod=1e6, kratio=1.0, fric=0.35))
+    sim.run(steps=2)
+    out.append(time.perf_counter() - t)
+print(t1 - t0, out[0], out[1])
+"""
+
+
+def startup_times():
+    """(import, first 2D run, first 3D run) seconds: cold (empty cache) and cached."""
+    results = {}
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for label in ("cold", "cached"):
+            out = subprocess.run([sys.executable, "-c", _STARTUP], env=env, check=True,
+                                 capture_output=True, text=True).stdout.split()
+            results[label] = tuple(float(x) for x in out)
+    return results
+
+
+def settled(dim, n, model=None, seed=0):
+    """A settled pile of ``n`` balls (Table 1 material), ready to time."""
+    model = model or LinearModel(emod=1e6, kratio=1.0, fric=0.35)
+    sim = Simulation(lattice_pile(dim, n, seed=seed), model, local_damping=0.7)
+    height = sim.balls.pos[:, -1].max()
+    sim.run(time=1.5 * np.sqrt(2 * height / 9.81) + 0.15)
+    return sim
+
+
+def rate(sim, steps, threads):
+    """Particle-steps per second of ``steps`` cycles at ``threads`` threads."""
+    numba.set_num_threads(threads)
+    sim.run(steps=5)
+    t = time.perf_counter()
+    sim.run(steps=steps)
+    return len(sim.balls) * steps / (time.perf_counter() - t)
+
+
+def clone(sim, model=None, rotation=None, walls=True, gravity=True):
+    """A new Simulation starting from ``sim``'s state, with features switched off."""
+    from .scene import Scene
+    scene = Scene(dim=sim.dim, gravity=sim.gravity if gravity else np.zeros(sim.dim),
+                  rotation=sim.rotation if rotation is None else rotation,
+                  domain=sim.domain)
+    b = sim.balls
+    scene.add_balls(b.pos, b.radius, b.density, vel=b.vel * 0.0)
+    if walls:
+        for w in sim.walls:
+            scene.add_wall(w)
+    return Simulation(scene, model or sim.model, dt=sim.dt, local_damping=sim.local_damping,
+                      max_initial_overlap=1.0)
+
+
+def main(args):
+    dims = [int(d) for d in str(args.dims).split(",")]
+    threads = [int(t) for t in str(args.threads).split(",")]
+    threads = [t for t in threads if t <= numba.config.NUMBA_NUM_THREADS]
+    print(f"granular bench: numba {numba.__version__}, numpy {np.__version__}, "
+          f"{numba.config.NUMBA_NUM_THREADS} threads available, layer "
+          f"{numba.config.THREADING_LAYER}")
+    if not args.skip_compile:
+        st = startup_times()
+        for label in ("cold", "cached"):
+            imp, t2, t3 = st[label]
+            print(f"  start ({label:6s}): import {imp:5.2f} s, first 2D run {t2:6.2f} s, "
+                  f"first 3D run {t3:6.2f} s")
+    for dim in dims:
+        t = time.perf_counter()
+        sim = settled(dim, args.n)
+        settle_s = time.perf_counter() - t
+        n_pairs = sim._pairs[1].shape[0]
+        print(f"\n{dim}D settled pile: {len(sim.balls)} balls, {n_pairs} candidate pairs, "
+              f"dt {sim.dt:.3g} s, settled in {settle_s:.1f} s ({sim.steps} steps)")
+        rates = {t: [] for t in threads}
+        for _ in range(args.repeats):
+            for th in threads:
+                rates[th].append(rate(sim, args.steps, th))
+        base = statistics.median(rates[threads[0]])
+        for th in threads:
+            med = statistics.median(rates[th])
+            print(f"  threads {th}: median {med:.3g} particle-steps/s "
+                  f"(runs {', '.join(f'{r:.3g}' for r in rates[th])}); "
+                  f"x{med / base:.2f} vs {threads[0]} thread(s)")
+        tracemalloc.start()
+        sim.run(steps=20)
+        sim._build_neighbours()
+        _, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        state = sum(getattr(sim.balls, k).nbytes for k in ("pos", "vel", "angular", "radius",
+                                                            "density", "mass", "inertia",
+                                                            "force", "torque_angular"))
+        arrays = state + sum(a.nbytes for a in (sim._pair_force, sim._shear, sim._torque_i,
+                                                sim._torque_j, *sim._pairs))
+        print(f"  memory: {arrays / len(sim.balls):.0f} bytes/ball in state and pair arrays, "
+              f"peak {peak / len(sim.balls):.0f} bytes/ball allocated during a rebuild")
+        if not args.skip_features:
+            th = max(threads)
+            numba.set_num_threads(th)
+            variants = [
+                ("full (friction, rotation, walls)", clone(sim)),
+                ("no rotation", clone(sim, rotation=False)),
+                ("frictionless (no shear history)",
+                 clone(sim, model=LinearModel(emod=1e6, kratio=1.0, fric=0.0))),
+                ("no walls, no gravity", clone(sim, walls=False, gravity=False)),
+            ]
+            med = {}
+            for _ in range(args.repeats):
+                for name, v in variants:
+                    med.setdefault(name, []).append(rate(v, args.steps, th))
+            full = statistics.median(med[variants[0][0]])
+            print(f"  only what the scene needs ({th} threads, same pile):")
+            for name, _ in variants:
+                m = statistics.median(med[name])
+                print(f"    {name:34s} {m:.3g} particle-steps/s  x{m / full:.2f}")
+    return 0
