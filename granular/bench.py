@@ -60,7 +60,7 @@ def settled(dim, n, model=None, seed=0):
 
 def rate(sim, steps, threads):
     """Particle-steps per second of ``steps`` cycles at ``threads`` threads."""
-    numba.set_num_threads(threads)
+    sim.threads = threads
     sim.run(steps=5)
     t = time.perf_counter()
     sim.run(steps=steps)
@@ -79,7 +79,7 @@ def clone(sim, model=None, rotation=None, walls=True, gravity=True):
         for w in sim.walls:
             scene.add_wall(w)
     return Simulation(scene, model or sim.model, dt=sim.dt, local_damping=sim.local_damping,
-                      max_initial_overlap=1.0)
+                      max_initial_overlap=1.0, threads=sim.threads)
 
 
 def main(args):
@@ -126,7 +126,6 @@ def main(args):
               f"peak {peak / len(sim.balls):.0f} bytes/ball allocated during a rebuild")
         if not args.skip_features:
             th = max(threads)
-            numba.set_num_threads(th)
             variants = [
                 ("full (friction, rotation, walls)", clone(sim)),
                 ("no rotation", clone(sim, rotation=False)),

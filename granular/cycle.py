@@ -6,9 +6,11 @@ force-displacement law gives the contact forces, and the law of motion completes
 velocities with them. Everything else here is bookkeeping: the neighbour lists and their
 history, the energy ledger, checks that stop a run before it stops meaning anything.
 """
+import contextlib
 import math
 import warnings
 
+import numba
 import numpy as np
 
 from . import _vec, neighbors
@@ -18,6 +20,9 @@ from .errors import DomainError, InputError, StabilityError
 from .motion import motion_kernels
 from .scene import Scene
 from .timestep import critical_timestep
+
+#: Below this many balls the kernels run on one thread by default.
+PARALLEL_MIN_BALLS = 4000
 
 ENERGY_KEYS = ("kinetic", "rotational", "gravity", "strain", "friction_loss",
                "dashpot_loss", "damping_loss", "wall_work", "fixity_work", "removed",
@@ -53,6 +58,10 @@ class Simulation:
         A step that would move a ball further than this fraction of its radius is refused.
     max_initial_overlap : float
         Initial overlaps beyond this fraction of the smaller radius are an input error.
+    threads : int, optional
+        Threads for the compiled kernels. Default: 1 below :data:`PARALLEL_MIN_BALLS`
+        balls (waking threads costs more than it gains there, and much more on a busy
+        machine), else all of numba's threads. Results do not depend on it.
 
     Attributes
     ----------
@@ -66,7 +75,7 @@ class Simulation:
 
     def __init__(self, scene, model, dt=None, skin=None, local_damping=0.0, safety=0.5,
                  force_dt=False, on_exit="error", max_overlap=0.5, max_step=0.25,
-                 max_initial_overlap=0.25):
+                 max_initial_overlap=0.25, threads=None):
         if not isinstance(scene, Scene):
             raise InputError(f"Simulation: scene must be a granular.Scene, got {type(scene).__name__}.")
         if not isinstance(model, LinearModel):
@@ -123,6 +132,12 @@ class Simulation:
                     f"estimate {self.dt_critical:.3g} s; the explicit scheme would be "
                     "unstable. Use dt=None (automatic), a smaller dt, or force_dt=True.")
 
+        if threads is None:
+            threads = 1 if len(self.balls) < PARALLEL_MIN_BALLS else numba.config.NUMBA_NUM_THREADS
+        if not 1 <= int(threads) <= numba.config.NUMBA_NUM_THREADS:
+            raise InputError(f"Simulation: threads={threads} must be between 1 and "
+                             f"{numba.config.NUMBA_NUM_THREADS} (numba's thread count).")
+        self.threads = int(threads)
         self.friction = model.friction
         self._ball_ball = ball_ball_kernel(self.dim, self.friction, self.rotation)
         self._ball_facet = ball_facet_kernel(self.dim, self.friction, self.rotation)
@@ -136,9 +151,11 @@ class Simulation:
         self._next_step = 0.0
         self._pairs = None
         self._facet_rows = None
-        self._build_neighbours()
-        self.initial_overlaps = self._overlap_report(max_initial_overlap)
-        self._contact_forces()
+        with self._threads():
+            self._build_neighbours()
+            self.initial_overlaps = self._overlap_report(max_initial_overlap)
+            self._contact_forces()
+            self._gather(self.balls.mass, self.gravity, *self._gather_args())
         self._energy0 = self._mechanical_energy()
 
     # ------------------------------------------------------------------ the cycle (Fig. 1)
@@ -172,6 +189,8 @@ class Simulation:
             from tqdm.auto import tqdm
             bar = tqdm(total=steps, unit="cycle", mininterval=0.5)
         done = 0
+        restore = numba.get_num_threads()
+        numba.set_num_threads(self.threads)
         try:
             while done < steps:
                 self.cycle()
@@ -181,10 +200,20 @@ class Simulation:
                 if callback is not None and done % every == 0 and callback(self):
                     break
         finally:
+            numba.set_num_threads(restore)
             if bar is not None:
                 bar.update(done % 100)
                 bar.close()
         return done
+
+    @contextlib.contextmanager
+    def _threads(self):
+        restore = numba.get_num_threads()
+        numba.set_num_threads(self.threads)
+        try:
+            yield
+        finally:
+            numba.set_num_threads(restore)
 
     def at(self, time, action):
         """Schedule ``action(sim)`` at simulated ``time`` [s] (a scene event)."""

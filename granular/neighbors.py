@@ -30,8 +30,12 @@ MAX_CELLS_PER_BALL = 8
 
 
 def cell_size_for(radius, skin):
-    """Default cell edge [m]: one median ball diameter plus the skin (reach 1 for most balls)."""
-    return 2.0 * float(np.median(radius)) + skin
+    """Default cell edge [m]: the largest diameter plus the skin, so every ball searches
+    only its 3^dim neighbouring cells; for radii spread more than 2:1, the median
+    diameter plus the skin, so that small balls do not scan cells sized for large ones."""
+    r_max = float(np.max(radius))
+    r_med = float(np.median(radius))
+    return 2.0 * (r_max if r_max <= 2.0 * r_med else r_med) + skin
 
 
 def grid_shape(pos, cell):

@@ -178,49 +178,85 @@ def _instrumented_scan(pos, radius, skin):
     return counts["visit"], counts["dist"], int(row_start.sum())
 
 
-def _packed_polydisperse(rng, n, dim, ratio, r_min):
-    """Non-overlapping random packing by sequential placement (big balls first)."""
-    r = np.sort(_radii(rng, n, ratio, r_min))[::-1]
-    vol = np.sum(_vec.ball_volume(r, dim))
-    side = (vol / 0.3) ** (1.0 / dim)
-    pos = np.empty((0, dim))
-    keep = []
-    for k in range(n):
-        for _ in range(200):
-            x = rng.uniform(0, side, size=dim)
-            if pos.shape[0] == 0 or np.all(
-                    np.linalg.norm(pos - x, axis=1) >= r[keep] + r[k]):
-                pos = np.vstack([pos, x])
-                keep.append(k)
+def _polydisperse_packing(rng, dim, side_small, r_min=0.01, ratio=10.0):
+    """A dense non-overlapping 10:1 packing: big balls (R in [ratio/2, ratio] r_min) placed at
+    random first, then a near-touching lattice of small balls (R ~ r_min) filling the gaps."""
+    pitch = 2 * 1.02 * r_min * 1.01
+    side = side_small * pitch
+    big_x = np.zeros((0, dim))
+    big_r = np.zeros(0)
+    vol = 0.0
+    for _ in range(400):
+        R = ratio * r_min if big_r.size == 0 else rng.uniform(ratio / 2, ratio) * r_min
+        x = rng.uniform(0, side, size=dim)
+        if np.all(np.linalg.norm(big_x - x, axis=1) >= big_r + R):
+            big_x = np.vstack([big_x, x])
+            big_r = np.append(big_r, R)
+            vol += float(_vec.ball_volume(R, dim))
+            if vol > 0.3 * side**dim:
                 break
-    return pos, r[keep]
+    g = np.arange(side_small) * pitch + pitch / 2
+    sites = np.stack(np.meshgrid(*[g] * dim, indexing="ij"), -1).reshape(-1, dim)
+    r_s = rng.uniform(r_min, 1.02 * r_min, size=sites.shape[0])
+    d = np.linalg.norm(sites[:, None] - big_x[None], axis=2)
+    ok = np.all(d >= big_r[None] + r_s[:, None], axis=1)
+    return np.concatenate([big_x, sites[ok]]), np.concatenate([big_r, r_s[ok]])
+
+
+def _naive_grid_visits(pos, radius, skin):
+    """Visits of a single-reach grid with cells of the largest diameter (the naive grid)."""
+    dim = pos.shape[1]
+    cell = 2 * radius.max() + skin
+    idx = np.floor((pos - pos.min(axis=0)) / cell).astype(np.int64)
+    keys, occ = np.unique(idx, axis=0, return_counts=True)
+    cells = {tuple(k): c for k, c in zip(keys.tolist(), occ.tolist())}
+    offsets = np.array(np.meshgrid(*[[-1, 0, 1]] * dim)).reshape(dim, -1).T
+    return sum(cells.get(tuple(a + b for a, b in zip(k, o)), 0)
+               for k in idx.tolist() for o in offsets.tolist())
 
 
 @pytest.mark.parametrize("dim", [2, 3])
 def test_cost_bound_polydisperse_10_to_1(dim):
     """With radii spread 10:1 the grid's work stays proportional to the true neighbours.
 
-    A grid sized for the largest ball (the naive fix) would visit every small ball within
-    a big-ball diameter of every ball; the owner-reach grid must stay far below that.
+    Counted, not timed: the balls visited and the distances tested by the engine's scan
+    loop. A grid sized for the largest ball (the naive fix for polydispersity) visits
+    every small ball within a big diameter of every ball; the owner-reach grid must
+    stay close to the number of pairs it finds.
     """
     rng = np.random.default_rng(7)
-    n = 1500 if dim == 2 else 1200
-    pos, radius = _packed_polydisperse(rng, n, dim, 10.0, 0.01)
+    pos, radius = _polydisperse_packing(rng, dim, 40 if dim == 2 else 12)
     n = pos.shape[0]
+    assert radius.max() / radius.min() > 9.9 and n > 800
     skin = 0.1 * radius.min()
     visits, tests, pairs = _instrumented_scan(pos, radius, skin)
     bi, _ = nb.brute_force_pairs(pos, radius, skin)
-    assert pairs == bi.size                           # same number found as brute force
-    assert tests <= 25 * (pairs + n), f"{tests} distance tests for {pairs} pairs, {n} balls"
-    assert visits <= 40 * (pairs + n), f"{visits} visits for {pairs} pairs, {n} balls"
-    # the naive single-reach grid, cell = largest diameter + skin, for comparison
-    cell = 2 * radius.max() + skin
-    idx = np.floor((pos - pos.min(axis=0)) / cell).astype(np.int64)
-    _, inverse, occ = np.unique(idx, axis=0, return_inverse=True, return_counts=True)
-    cells = {tuple(k): c for k, c in zip(np.unique(idx, axis=0), occ)}
-    offsets = np.array(np.meshgrid(*[[-1, 0, 1]] * dim)).reshape(dim, -1).T
-    naive = sum(cells.get(tuple(k + o), 0) for k in idx for o in offsets)
-    assert visits < 0.5 * naive, f"owner-reach grid visits {visits}, naive grid {naive}"
+    assert pairs == bi.size > n                       # as many found as brute force
+    assert tests <= 20 * (pairs + n), f"{tests} distance tests for {pairs} pairs, {n} balls"
+    assert visits <= 30 * (pairs + n), f"{visits} visits for {pairs} pairs, {n} balls"
+    naive = _naive_grid_visits(pos, radius, skin)
+    assert visits < 0.2 * naive, f"owner-reach grid visits {visits}, naive grid {naive}"
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_cost_bound_sparse_outlier(dim):
+    """One ball far away must not turn the pair search quadratic.
+
+    The grid covers the balls' bounding box with at most 8 n + 64 cells; one ball far
+    from a dense heap (a ball flying off in a large model domain) grows the cells until
+    the whole heap sits in one cell and every ball visits every other.
+    """
+    m = 20 if dim == 2 else 8
+    g = np.arange(m) * 0.0205
+    pos = np.stack(np.meshgrid(*[g] * dim, indexing="ij"), -1).reshape(-1, dim)
+    pos = np.vstack([pos, np.full((1, dim), 200.0)])      # 10^4 diameters away
+    radius = np.full(pos.shape[0], 0.01)
+    n = pos.shape[0]
+    visits, tests, pairs = _instrumented_scan(pos, radius, 0.001)
+    assert pairs == nb.brute_force_pairs(pos, radius, 0.001)[0].size
+    assert visits <= 30 * (pairs + n), (
+        f"{visits} visits ({visits / n:.0f} per ball) for {pairs} pairs of {n} balls: "
+        "the far ball made the grid cells swallow the heap")
 
 
 # ----------------------------------------------------------------------------- facets

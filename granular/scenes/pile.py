@@ -23,23 +23,27 @@ def lattice_pile(dim, n, radius=0.004, ratio=1.25, width=None, density=1600.0, s
     if width is None:
         per_row = int(np.ceil(n ** (1.0 / dim) * (1.5 if dim == 2 else 1.2)))
         width = per_row * pitch
-    per_axis = max(int(width // pitch), 1)
-    layer = per_axis ** (dim - 1)
-    layers = int(np.ceil(n / layer))
-    idx = np.arange(n)
-    coords = []
-    rest = idx % layer
-    for axis in range(dim - 1):
-        coords.append((rest % per_axis + 0.5) * pitch)
-        rest = rest // per_axis
-    coords.append((idx // layer + 0.5) * pitch)
-    pos = np.stack(coords, axis=1)
-    pos[:, :-1] += rng.uniform(-0.2, 0.2, size=(n, dim - 1)) * gap * pitch
+    per_axis = max(int(width // pitch), 2)
+    # Odd layers sit half a pitch across, over the pockets of the layer below, so that
+    # the pile settles into a dense random packing instead of standing columns.
+    layers = []
+    count = 0
+    while count < n:
+        odd = len(layers) % 2
+        ticks = (np.arange(per_axis - odd) + 0.5 + 0.5 * odd) * pitch
+        grid = np.meshgrid(*([ticks] * (dim - 1)), indexing="ij")
+        layer = np.stack([g.ravel() for g in grid]
+                         + [np.full(grid[0].size, (len(layers) + 0.5) * pitch)], axis=1)
+        layers.append(layer)
+        count += layer.shape[0]
+    pos = np.concatenate(layers)[:n]
+    pos[:, :-1] += rng.uniform(-0.5, 0.5, size=(n, dim - 1)) * gap * pitch
+    n_layers = len(layers)
     radii = rng.uniform(radius, r_max, size=n)
     scene = Scene(dim=dim)
     scene.add_balls(pos, radii, density=density)
     hi = np.full(dim, per_axis * pitch)
-    hi[-1] = (layers + 2) * pitch
+    hi[-1] = (n_layers + 2) * pitch
     scene.add_wall(walls.box(np.zeros(dim), hi))
     return scene
 
