@@ -154,7 +154,9 @@ class Simulation:
         with self._threads():
             self._build_neighbours()
             self.initial_overlaps = self._overlap_report(max_initial_overlap)
-            self._contact_forces()
+            # The forces of t = 0 for the first half kick, with dt = 0: a contact present
+            # at t = 0 gets no shear increment and no loss is booked for a step not run.
+            self._contact_forces(dt=0.0)
             self._gather(self.balls.mass, self.gravity, *self._gather_args())
         self._energy0 = self._mechanical_energy()
 
@@ -270,13 +272,14 @@ class Simulation:
                 or self._stale):
             self._build_neighbours()
 
-    def _contact_forces(self):
+    def _contact_forces(self, dt=None):
+        dt = self.dt if dt is None else dt
         b = self.balls
         row_start, pair_j, _, _ = self._pairs
         strain, slip, dash, worst = self._ball_ball(
             b.pos, b.vel, b.angular, b.radius, b.mass, b.inertia, b.force, b.torque_angular,
             row_start, pair_j, self._shear,
-            self.law, self.dt, self._pair_force, self._torque_i, self._torque_j)
+            self.law, dt, self._pair_force, self._torque_i, self._torque_j)
         power = 0.0
         if self.n_facets:
             wall_start, wall_facet = self._facet_rows
@@ -284,7 +287,7 @@ class Simulation:
                 b.pos, b.vel, b.angular, b.radius, b.mass, b.inertia, b.force,
                 b.torque_angular, wall_start, wall_facet,
                 self.facets, self.facet_wall, self.wall_velocity, self._wall_history,
-                self.law, self.dt, self._wall_point, self._wall_dist, self._wall_accepted,
+                self.law, dt, self._wall_point, self._wall_dist, self._wall_accepted,
                 self._wall_force, self._wall_torque)
             strain += s2
             slip += sl2
@@ -293,7 +296,7 @@ class Simulation:
         self._strain = strain
         self.ledger["friction_loss"] += slip
         self.ledger["dashpot_loss"] += dash
-        self.ledger["wall_work"] += 0.5 * (self._wall_power + power) * self.dt
+        self.ledger["wall_work"] += 0.5 * (self._wall_power + power) * dt
         self._wall_power = power
         self._worst_overlap = worst
         if worst > self.max_overlap:

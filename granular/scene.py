@@ -135,8 +135,8 @@ class Scene:
         Default ``(0, -9.81)`` in 2D and ``(0, 0, -9.81)`` in 3D.
     domain : (lo, hi), optional
         The model domain [m]. Bodies cannot leave it: a ball that does is removed or stops
-        the run (``Simulation(on_exit=...)``). Default: the walls' bounding box (or the
-        balls') enlarged by 10 % of its size on every side.
+        the run (``Simulation(on_exit=...)``). Default: the bounding box of the walls and
+        the balls added so far, enlarged by 10 % of its size on every side.
     rotation : bool
         Whether balls rotate (default True). ``False`` skips all rotational work.
 
@@ -222,8 +222,9 @@ class Scene:
         if self._domain is not None:
             return self._domain
         pts = [w.facets.reshape(-1, self.dim) for w in self.walls]
-        if not pts and len(self.balls):
-            pts = [self.balls.pos - self.balls.radius[:, None], self.balls.pos + self.balls.radius[:, None]]
+        if len(self.balls):
+            r = self.balls.radius[:, None]
+            pts += [self.balls.pos - r, self.balls.pos + r]
         if not pts:
             return (np.full(self.dim, -1.0), np.full(self.dim, 1.0))
         allp = np.concatenate(pts)

@@ -18,6 +18,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import granular as gr
 
@@ -155,6 +157,28 @@ def test_normal_force_after_one_step(dim, r1, r2):
     f_expected = kn_pair(r1, r2, dim) * delta * n
     np.testing.assert_allclose(sim.balls.force[1], f_expected, rtol=1e-9, atol=0)
     np.testing.assert_allclose(sim.balls.force[0], -f_expected, rtol=1e-9, atol=0)
+
+
+@pytest.mark.filterwarnings("ignore:Simulation. .* start overlapping")
+@settings(max_examples=40, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(r1=st.floats(0.002, 0.02), r2=st.floats(0.002, 0.02),
+       fraction=st.floats(1e-6, 0.2),
+       direction=st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).filter(
+           lambda v: np.linalg.norm(v[:2]) > 0.1))
+def test_normal_force_any_geometry(dim, r1, r2, fraction, direction):
+    """Eqs. (1)-(5), (10) for random radii, overlaps and lines of centres."""
+    n = unit(direction[:dim])
+    delta = fraction * min(r1, r2)
+    x0 = np.full(dim, 0.05)
+    scene = gr.Scene(dim=dim, gravity=no_gravity(dim), domain=big_domain(dim))
+    scene.add_balls(np.array([x0, x0 + (r1 + r2 - delta) * n]), radius=np.array([r1, r2]),
+                    density=RHO)
+    sim = gr.Simulation(scene, gr.LinearModel(emod=EMOD, fric=MU))
+    _, delta, n, _ = contact_geometry(*sim.balls.pos, r1, r2)
+    f_expected = kn_pair(r1, r2, dim) * delta * n
+    np.testing.assert_allclose(sim.balls.force[1], f_expected, rtol=1e-6, atol=0)
+    np.testing.assert_allclose(sim.balls.force[0], -f_expected, rtol=1e-6, atol=0)
 
 
 # ---------------------------------------------------------------------- Eqs. (6)-(9)
@@ -364,15 +388,22 @@ def test_contact_duration_and_elastic_rebound(dim, r1, r2, rho1, rho2):
     assert out["v_out"] == pytest.approx(out["v_in"], rel=1e-4)
 
 
+#: Steps per contact for the dashpot tests. The spring-dashpot force jumps to c v at first
+#: touch and from -c v to 0 at separation; sampling those jumps on the step grid costs an
+#: impulse error of order c v dt, i.e. a restitution error of order 2 zeta omega dt (first
+#: order in dt). At t_c / 50 it reaches 1.2 % for zeta = 0.3; at t_c / 200 it is < 0.1 %.
+DASHPOT_STEPS = 200
+
+
 @pytest.mark.parametrize("zeta", [0.1, 0.3])
 @pytest.mark.parametrize("r1,r2,rho1,rho2", PAIRS)
 def test_restitution_ball_ball(dim, zeta, r1, r2, rho1, rho2):
     """Normal dashpot (dp_mode 0): separation / approach speed = exp(-zeta pi /
-    sqrt(1 - zeta^2)) within 1 %."""
+    sqrt(1 - zeta^2)) within 1 %, with c = 2 zeta sqrt(m_eff kn)."""
     e = math.exp(-zeta * math.pi / math.sqrt(1.0 - zeta**2))
     assert gr.restitution(zeta) == pytest.approx(e, rel=1e-12)
     model = gr.LinearModel(emod=EMOD, kratio=1.0, fric=0.0, dp_nratio=zeta, dp_mode=0)
-    out = head_on(dim, r1, r2, rho1, rho2, 0.2, model, dt_per_tc=50)
+    out = head_on(dim, r1, r2, rho1, rho2, 0.2, model, dt_per_tc=DASHPOT_STEPS)
     assert out["v_out"] / out["v_in"] == pytest.approx(e, rel=1e-2)
 
 
@@ -382,7 +413,7 @@ def test_restitution_ball_facet(dim, zeta):
     with m_eff = m and the ball-facet kn; contact duration pi sqrt(m / kn)."""
     e = math.exp(-zeta * math.pi / math.sqrt(1.0 - zeta**2))
     model = gr.LinearModel(emod=EMOD, kratio=1.0, fric=0.0, dp_nratio=zeta, dp_mode=0)
-    out = head_on(dim, R, None, RHO, None, 0.2, model, dt_per_tc=50, facet=True)
+    out = head_on(dim, R, None, RHO, None, 0.2, model, dt_per_tc=DASHPOT_STEPS, facet=True)
     assert out["v_out"] / out["v_in"] == pytest.approx(e, rel=1e-2)
     if zeta == 0.0:
         assert out["t_out"] - out["t_in"] == pytest.approx(out["t_c"], rel=1e-2)
@@ -578,7 +609,11 @@ def test_elastic_box_conserves_energy(dim):
 def test_energy_ledger_closes_in_a_pile(dim):
     """A small pile dropped into a box with friction, both dashpots and local damping:
     stored + lost energy equals the initial energy (|residual_relative| < 1e-2), each loss
-    is non-negative and never decreases."""
+    is non-negative and never decreases.
+
+    The residual is the time-discretisation error, so it needs a moderate dt: measured on
+    this pile (2D) it is 1.5e-2 at safety 0.5 (the default), 5e-3 at 0.25, 2e-3 at 0.125.
+    """
     rng = np.random.default_rng(3)
     if dim == 2:
         shape, hi = (3, 4), np.array([0.1, 0.3])
@@ -591,7 +626,7 @@ def test_energy_ledger_closes_in_a_pile(dim):
                     vel=rng.normal(0.0, 0.2, pos.shape))
     scene.add_wall(gr.walls.box(np.zeros(dim), hi))
     model = gr.LinearModel(emod=EMOD, kratio=1.0, fric=MU, dp_nratio=0.2, dp_sratio=0.2)
-    sim = gr.Simulation(scene, model, local_damping=0.1)
+    sim = gr.Simulation(scene, model, local_damping=0.1, safety=0.25)
     keys = ("friction_loss", "dashpot_loss", "damping_loss")
     history = []
     sim.run(time=0.4, callback=lambda s: history.append(s.energy()), every=10)
@@ -603,6 +638,20 @@ def test_energy_ledger_closes_in_a_pile(dim):
         assert np.all(np.diff(series) >= -1e-15 * max(series.max(), 1e-300)), key
         assert series[-1] > 0.0, key
     assert abs(e["residual_relative"]) < 1e-2
+
+
+def test_construction_books_no_step(dim):
+    """Building a Simulation evaluates the forces of t = 0 but runs no step: a sliding,
+    damped contact present at t = 0 has lost nothing yet, and the ledger closes exactly."""
+    n = line_of_centres(dim)
+    t = tangent_of(n, dim)
+    model = gr.LinearModel(emod=EMOD, kratio=1.0, fric=MU, dp_nratio=0.3, dp_sratio=0.3)
+    sim, _ = pair_sim(dim, R_A, R_B, OVERLAP, vel=np.array([-0.25 * t, 0.25 * t + 0.1 * n]),
+                      model=model, dt=DT_SHEAR)
+    e = sim.energy()
+    assert e["friction_loss"] == 0.0
+    assert e["dashpot_loss"] == 0.0
+    assert e["residual"] == 0.0
 
 
 # ---------------------------------------------------------------------- law of motion
