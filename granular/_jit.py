@@ -7,7 +7,8 @@ vectorise), and never ``fastmath`` (it makes ``np.isnan`` blind to NaNs).
 
 numba's cache checks only the file of the function it compiled, so a kernel that inlines
 a law from another module would keep the old law after an edit. The cache therefore lives
-in a folder named after a hash of all of granular's sources: any edit starts a fresh cache.
+in a folder named after a hash of granular's compiled modules: any edit to them starts a
+fresh cache.
 It sits under ``$NUMBA_CACHE_DIR`` if set, else ``~/.cache/granular``.
 
 Set ``NUMBA_DISABLE_JIT=1`` to run every kernel as plain Python (coverage runs).
@@ -21,11 +22,14 @@ import numba
 
 
 def _source_hash():
+    """Hash of the modules that hold compiled code (those importing this one)."""
     digest = hashlib.sha1()
     root = pathlib.Path(__file__).parent
     for path in sorted(root.rglob("*.py")):
-        digest.update(path.relative_to(root).as_posix().encode())
-        digest.update(path.read_bytes())
+        text = path.read_bytes()
+        if path.name == "_jit.py" or b"_jit import" in text:
+            digest.update(path.relative_to(root).as_posix().encode())
+            digest.update(text)
     return digest.hexdigest()[:12]
 
 

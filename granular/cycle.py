@@ -8,6 +8,7 @@ history, the energy ledger, checks that stop a run before it stops meaning anyth
 """
 import contextlib
 import math
+import numbers
 import warnings
 
 import numba
@@ -17,6 +18,7 @@ from . import _vec, neighbors
 from .contact.forces import ball_ball_kernel, ball_facet_kernel
 from .contact.linear import LinearModel, stiffness_of
 from .errors import DomainError, InputError, StabilityError
+from .geometry import closest_paired
 from .motion import motion_kernels
 from .scene import Scene
 from .timestep import critical_timestep
@@ -89,6 +91,12 @@ class Simulation:
             raise InputError(f"Simulation: local_damping={local_damping} must be in [0, 1).")
         if not 0.0 < float(safety) <= 1.0:
             raise InputError(f"Simulation: safety={safety} must be in (0, 1].")
+        for name, value, low in (("max_overlap", max_overlap, 0.0), ("max_step", max_step, 0.0),
+                                 ("max_initial_overlap", max_initial_overlap, None)):
+            value = float(value)
+            if not (math.isfinite(value) and (value > low if low is not None else value >= 0)):
+                raise InputError(f"Simulation: {name}={value} must be a finite fraction of the "
+                                 f"radius, {'> 0' if low is not None else '>= 0'}.")
         self.dim = scene.dim
         self.model = model
         self.law = model.params()
@@ -182,6 +190,10 @@ class Simulation:
             if not (time >= 0 and math.isfinite(time)):
                 raise InputError(f"run: time={time} must be a finite duration >= 0 [s].")
             steps = int(math.ceil(time / self.dt - 1e-9))
+        if isinstance(steps, (bool, np.bool_)) or not (
+                isinstance(steps, numbers.Integral)
+                or (isinstance(steps, numbers.Real) and float(steps).is_integer())):
+            raise InputError(f"run: steps={steps!r} must be a whole number (an integer >= 0).")
         steps = int(steps)
         if steps < 0:
             raise InputError(f"run: steps={steps} must be >= 0.")
@@ -507,6 +519,25 @@ class Simulation:
                 f"{int((ratio > limit).sum())} pairs exceed it. The packing was created too "
                 "tight: space the balls further apart, shrink the radii, or raise "
                 "max_initial_overlap if the stored energy is intended.")
+        rows, facet_of = self._facet_rows
+        if facet_of.size:
+            ball = np.repeat(np.arange(len(b)), np.diff(rows))
+            q = closest_paired(b.pos[ball], self.facets, facet_of)
+            wall_ratio = 1.0 - np.linalg.norm(q - b.pos[ball], axis=1) / b.radius[ball]
+            wall_ratio[~self.facet_on[facet_of]] = 0.0
+            if wall_ratio.max() > limit:
+                k = int(np.argmax(wall_ratio))
+                w = int(self.facet_wall[facet_of[k]])
+                raise InputError(
+                    f"Simulation: ball {ball[k]} starts overlapping wall "
+                    f"{self.walls[w].name or w} by {wall_ratio[k]:.2f} of its radius (limit "
+                    f"{limit}). Move the ball away from the wall (or the wall), shrink it, or "
+                    "raise max_initial_overlap if the stored energy is intended.")
+            if wall_ratio.max() > 0.01:
+                warnings.warn(f"Simulation: {int((wall_ratio > 0).sum())} balls start "
+                              "overlapping walls, the largest by "
+                              f"{wall_ratio.max():.3f} of its radius; their strain energy will "
+                              "be released as motion.", stacklevel=3)
         if report["max_ratio"] > 0.01:
             warnings.warn(f"Simulation: {report['count']} ball pairs start overlapping, the "
                           f"largest by {report['max_ratio']:.3f} of the smaller radius; their "

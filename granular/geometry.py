@@ -121,3 +121,17 @@ def closest_points(points, facets):
                 closest[i, f, 2] = q[2]
             feature[i, f] = code
     return closest, feature
+
+
+@njit
+def closest_paired(points, facets, facet_of):
+    """Closest point of ``points[c]`` on facet ``facet_of[c]`` for each row ``c``: (c, dim)."""
+    m, dim = points.shape
+    out = np.empty((m, dim))
+    for c in range(m):
+        q, _ = closest_on_facet(V.load(points, c, dim), facets, facet_of[c], dim)
+        out[c, 0] = q[0]
+        out[c, 1] = q[1]
+        if dim == 3:
+            out[c, 2] = q[2]
+    return out

@@ -25,8 +25,8 @@ from . import _vec as V
 from ._jit import njit, pjit, prange
 from .geometry import closest_on_facet
 
-#: Upper bound on grid cells per ball; past it the cells grow (sparse scenes).
-MAX_CELLS_PER_BALL = 8
+#: Cells per axis are capped so that linear cell keys fit in an int64.
+MAX_KEY = 2**62
 
 
 def cell_size_for(radius, skin):
@@ -39,14 +39,18 @@ def cell_size_for(radius, skin):
 
 
 def grid_shape(pos, cell):
-    """Origin, cell edge and cells per axis for the balls' bounding box."""
+    """Origin, cell edge and cells per axis for the balls' bounding box.
+
+    The grid is virtual: only occupied cells are stored (hashed into about 2 n buckets),
+    so a huge, mostly empty bounding box (one ball far from the rest) costs nothing and
+    the cells keep their size.
+    """
     n, dim = pos.shape
     lo = pos.min(axis=0)
     hi = pos.max(axis=0)
     counts = np.floor((hi - lo) / cell).astype(np.int64) + 1
-    limit = MAX_CELLS_PER_BALL * n + 64
-    while np.prod(counts.astype(float)) > limit:
-        cell *= 1.5
+    while np.prod(counts.astype(float)) > MAX_KEY:
+        cell *= 2.0
         counts = np.floor((hi - lo) / cell).astype(np.int64) + 1
     if dim == 2:
         counts = np.array([counts[0], counts[1], 1])
@@ -54,12 +58,27 @@ def grid_shape(pos, cell):
 
 
 @njit
-def _bin_balls(pos, lo, cell, counts):
-    """Counting sort of balls into cells: (cell_of_ball, cell_start, cell_balls)."""
+def _bucket(key, bits):
+    """Fibonacci hash of a cell key into ``2**bits`` buckets."""
+    h = np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)
+    return np.int64(h >> np.uint64(64 - bits))
+
+
+def _bucket_bits(n):
+    return max(int(np.ceil(np.log2(2 * n + 2))), 1)
+
+
+@njit
+def _bin_balls(pos, lo, cell, counts, bits):
+    """Counting sort of balls into hashed cell buckets: (cell_of_ball, bucket_start, balls).
+
+    ``cell_of`` is each ball's linear cell key; a bucket may hold several cells, so a scan
+    of a bucket skips balls whose key is not the cell it looks for.
+    """
     n, dim = pos.shape
-    ncell = counts[0] * counts[1] * counts[2]
+    nbucket = 1 << bits
     cell_of = np.empty(n, dtype=np.int64)
-    start = np.zeros(ncell + 1, dtype=np.int64)
+    start = np.zeros(nbucket + 1, dtype=np.int64)
     for i in range(n):
         ix = min(int((pos[i, 0] - lo[0]) / cell), counts[0] - 1)
         iy = min(int((pos[i, 1] - lo[1]) / cell), counts[1] - 1)
@@ -68,15 +87,15 @@ def _bin_balls(pos, lo, cell, counts):
             iz = min(int((pos[i, 2] - lo[2]) / cell), counts[2] - 1)
         c = ix + counts[0] * (iy + counts[1] * iz)
         cell_of[i] = c
-        start[c + 1] += 1
-    for c in range(ncell):
-        start[c + 1] += start[c]
+        start[_bucket(c, bits) + 1] += 1
+    for b in range(nbucket):
+        start[b + 1] += start[b]
     fill = start[:-1].copy()
     balls = np.empty(n, dtype=np.int64)
     for i in range(n):
-        c = cell_of[i]
-        balls[fill[c]] = i
-        fill[c] += 1
+        b = _bucket(cell_of[i], bits)
+        balls[fill[b]] = i
+        fill[b] += 1
     return cell_of, start, balls
 
 
@@ -86,7 +105,7 @@ def _owns(i, j, radius):
 
 
 @pjit
-def _scan_pairs(pos, radius, skin, cell, counts, cell_of, cell_start, cell_balls,
+def _scan_pairs(pos, radius, skin, cell, counts, bits, cell_of, cell_start, cell_balls,
                 row_start, pair_j, fill):
     """Count (fill=False) or write (fill=True) the pairs owned by each ball."""
     n, dim = pos.shape
@@ -104,8 +123,11 @@ def _scan_pairs(pos, radius, skin, cell, counts, cell_of, cell_start, cell_balls
             for y in range(max(cy - reach, 0), min(cy + reach, counts[1] - 1) + 1):
                 for x in range(max(cx - reach, 0), min(cx + reach, counts[0] - 1) + 1):
                     cc = x + counts[0] * (y + counts[1] * z)
-                    for q in range(cell_start[cc], cell_start[cc + 1]):
+                    b = _bucket(cc, bits)
+                    for q in range(cell_start[b], cell_start[b + 1]):
                         j = cell_balls[q]
+                        if cell_of[j] != cc:                 # another cell, same bucket
+                            continue
                         if j == i or not _owns(i, j, radius):
                             continue
                         d = V.sub(V.load(pos, j, dim), xi)
@@ -159,14 +181,15 @@ def ball_pairs(pos, radius, skin, cell=None):
         e = np.zeros(0, dtype=np.int32)
         return z, e, z.copy(), e.copy()
     lo, cell, counts = grid_shape(pos, cell)
-    cell_of, cell_start, cell_balls = _bin_balls(pos, lo, cell, counts)
+    bits = _bucket_bits(n)
+    cell_of, cell_start, cell_balls = _bin_balls(pos, lo, cell, counts, bits)
     row_start = np.zeros(n + 1, dtype=np.int64)
     dummy = np.zeros(0, dtype=np.int32)
-    _scan_pairs(pos, radius, skin, cell, counts, cell_of, cell_start, cell_balls,
+    _scan_pairs(pos, radius, skin, cell, counts, bits, cell_of, cell_start, cell_balls,
                 row_start, dummy, False)
     np.cumsum(row_start, out=row_start)
     pair_j = np.empty(row_start[-1], dtype=np.int32)
-    _scan_pairs(pos, radius, skin, cell, counts, cell_of, cell_start, cell_balls,
+    _scan_pairs(pos, radius, skin, cell, counts, bits, cell_of, cell_start, cell_balls,
                 row_start, pair_j, True)
     other_start, other_pair = _transpose(n, pair_j)
     return row_start, pair_j, other_start, other_pair

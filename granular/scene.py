@@ -200,7 +200,13 @@ class Scene:
         vel = _vectors("vel", vel, n, dim, f"(n, {dim}) [m/s]")
         w = _vec.angular_dim(dim)
         omega = _vectors("omega", omega, n, w, "(n,) in 2D" if dim == 2 else "(n, 3) in 3D")
-        fixed = np.broadcast_to(np.asarray(fixed, dtype=bool), (n,)).copy()
+        fixed = np.asarray(fixed)
+        if fixed.ndim == 0:
+            fixed = np.full(n, bool(fixed))
+        if fixed.shape != (n,):
+            raise InputError(f"add_balls: fixed must be True/False or an array of shape ({n},) "
+                             f"(one flag per ball); got shape {fixed.shape}.")
+        fixed = fixed.astype(bool)
         first = len(self.balls)
         self.balls.append(pos, vel, omega, radius, density, fixed)
         return np.arange(first, first + n)

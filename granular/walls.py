@@ -76,14 +76,19 @@ class Wall:
 
     def _check_degenerate(self):
         f = self.facets
+        scale = max(np.abs(f).max(), 1e-300)
         if self.dim == 2:
             size = np.linalg.norm(f[:, 1] - f[:, 0], axis=1)
+            bad = np.flatnonzero(size <= 1e-12 * scale)
             what = "zero length"
         else:
+            # a shape test (sine of the sharpest angle), plus coordinate round-off: a small
+            # facet far from the origin is as good as one near it
+            edges = np.stack([f[:, 1] - f[:, 0], f[:, 2] - f[:, 1], f[:, 0] - f[:, 2]], axis=1)
+            longest = np.linalg.norm(edges, axis=2).max(axis=1)
             size = np.linalg.norm(np.cross(f[:, 1] - f[:, 0], f[:, 2] - f[:, 0]), axis=1)
+            bad = np.flatnonzero(size <= 1e-12 * longest * (longest + scale))
             what = "zero area (collinear vertices)"
-        scale = max(np.abs(f).max(), 1e-300)
-        bad = np.flatnonzero(size <= 1e-12 * scale * (scale if self.dim == 3 else 1.0))
         if bad.size:
             raise InputError(f"Wall {self.name or ''}: facets {bad.tolist()} have {what}; "
                              "remove them or fix their vertices.")

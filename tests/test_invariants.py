@@ -6,6 +6,7 @@ These read the engine's per-contact arrays (``sim._pair_force``, ``sim._shear``,
 ``sim._wall_force``, ``sim._wall_accepted``...) and check them against geometry recomputed
 here from the ball positions.
 """
+import inspect
 import math
 import warnings
 
@@ -28,12 +29,6 @@ def as3(v):
     if v.shape[-1] == 3:
         return v
     return np.concatenate([v, np.zeros(v.shape[:-1] + (1,))], axis=-1)
-
-
-def spin3(sim):
-    """Angular velocities as (n, 3) arrays in both dimensions."""
-    a = sim.balls.angular
-    return np.hstack([np.zeros((a.shape[0], 2)), a]) if sim.dim == 2 else a.copy()
 
 
 def torque3(sim):
@@ -343,10 +338,9 @@ def test_two_coplanar_walls_give_one_contact(dim):
         walls = [gr.Wall([[[-h, 0.0], [0.0, 0.0]]], name="left"),
                  gr.Wall([[[0.0, 0.0], [h, 0.0]]], name="right")]
     else:
-        walls = [gr.Wall([[[-h, -h, 0], [0, -h, 0], [0, h, 0]], [[-h, -h, 0], [0, h, 0], [-h, h, 0]]],
-                         name="left"),
-                 gr.Wall([[[0, -h, 0], [h, -h, 0], [h, h, 0]], [[0, -h, 0], [h, h, 0], [0, h, 0]]],
-                         name="right")]
+        left = [[[-h, -h, 0], [0, -h, 0], [0, h, 0]], [[-h, -h, 0], [0, h, 0], [-h, h, 0]]]
+        right = [[[0, -h, 0], [h, -h, 0], [h, h, 0]], [[0, -h, 0], [h, h, 0], [0, h, 0]]]
+        walls = [gr.Wall(left, name="left"), gr.Wall(right, name="right")]
     x = np.zeros(dim)
     x[-1] = R
     sim, model = _settle_on(dim, walls, x)
@@ -393,14 +387,21 @@ def test_concave_corner_gives_one_contact_per_wall_face(dim, walls_touched):
 
 # ----------------------------------------------------------------------------- threads
 def _threaded_run(dim, threads):
+    """A small pile run with ``threads`` numba threads (the Simulation's own ``threads=``
+    option where it has one, since it picks the count itself otherwise)."""
     numba.set_num_threads(threads)
+    kw = {"threads": threads} if "threads" in inspect.signature(gr.Simulation).parameters else {}
     from granular.scenes import lattice_pile
     scene = lattice_pile(dim, 120 if dim == 2 else 100, seed=4)
     rng = np.random.default_rng(0)
     scene.balls.vel[:] = rng.normal(0, 0.2, size=scene.balls.vel.shape)
     model = gr.LinearModel(emod=EMOD, kratio=1.5, fric=MU, dp_nratio=0.1, dp_sratio=0.1)
-    sim = gr.Simulation(scene, model, local_damping=0.1)
-    sim.run(steps=400)
+    sim = gr.Simulation(scene, model, local_damping=0.1, **kw)
+    seen = []
+    sim.run(steps=400, callback=lambda s: seen.append(numba.get_num_threads()), every=100)
+    if kw:
+        assert sim.threads == threads
+    assert set(seen) <= {threads}
     return sim
 
 

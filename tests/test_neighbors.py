@@ -5,7 +5,6 @@ checked separately. The cost check runs the engine's own scan loop as plain Pyth
 counting helpers swapped in (nothing in granular is edited), so it counts the balls the
 grid actually visits and the distance tests it actually makes.
 """
-import math
 import types
 import zlib
 
@@ -145,11 +144,28 @@ def test_ball_pairs_empty():
 
 
 # ----------------------------------------------------------------------------- cost
-def _instrumented_scan(pos, radius, skin):
-    """Run the engine's ``_scan_pairs`` loop as Python, counting visits and distance tests.
+class _CountingVec:
+    """granular._vec as plain Python, counting the distance tests (calls of ``dot``)."""
 
-    Returns (visits, distance_tests, pairs). ``visits`` is every ball looked at in a
-    searched cell, ``distance_tests`` every owned candidate whose distance was computed.
+    def __init__(self, counts):
+        self.counts = counts
+
+    def __getattr__(self, name):
+        attr = getattr(_vec, name)
+        return getattr(attr, "py_func", attr)
+
+    def dot(self, a, b):
+        self.counts["dist"] += 1
+        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _instrumented_scan(pos, radius, skin):
+    """Run ``ball_pairs`` with its scan kernel as plain Python and counting helpers.
+
+    The engine's own ``_scan_pairs`` code runs (its Python source, ``prange`` as ``range``),
+    with ``_owns`` counting every ball looked at in a searched cell (a visit) and ``V.dot``
+    counting distance tests. Both passes (count, fill) run, so the counts are halved.
+    Returns (visits, distance_tests, pairs).
     """
     counts = {"visit": 0, "dist": 0}
 
@@ -157,25 +173,20 @@ def _instrumented_scan(pos, radius, skin):
         counts["visit"] += 1
         return r[i] > r[j] or (r[i] == r[j] and i < j)
 
-    def dot(a, b):
-        counts["dist"] += 1
-        return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-    vec = types.SimpleNamespace(load=_vec.load.py_func, sub=_vec.sub.py_func, dot=dot)
     scan_py = nb._scan_pairs.py_func
-    glb = dict(scan_py.__globals__, V=vec, _owns=owns, prange=range, math=math)
-    scan = types.FunctionType(scan_py.__code__, glb, "scan", scan_py.__defaults__,
+    scan_glb = dict(scan_py.__globals__, V=_CountingVec(counts), _owns=owns, prange=range)
+    scan = types.FunctionType(scan_py.__code__, scan_glb, "scan", scan_py.__defaults__,
                               scan_py.__closure__)
-    n = pos.shape[0]
-    lo, cell, cnt = nb.grid_shape(pos, nb.cell_size_for(radius, skin))
-    cell_of, cell_start, cell_balls = nb._bin_balls(pos, lo, cell, cnt)
-    row_start = np.zeros(n + 1, dtype=np.int64)
-    scan(pos, radius, skin, cell, cnt, cell_of, cell_start, cell_balls, row_start,
-         np.zeros(0, dtype=np.int32), False)
-    # the loop under test must agree with the compiled one
+    pairs_py = nb.ball_pairs
+    pairs_glb = dict(pairs_py.__globals__, _scan_pairs=scan)
+    ball_pairs = types.FunctionType(pairs_py.__code__, pairs_glb, "ball_pairs",
+                                    pairs_py.__defaults__, pairs_py.__closure__)
+    out = ball_pairs(pos, radius, skin)
     compiled = nb.ball_pairs(pos, radius, skin)
-    assert np.array_equal(row_start[1:], np.diff(compiled[0]))
-    return counts["visit"], counts["dist"], int(row_start.sum())
+    for a, b in zip(out, compiled):                     # the Python run is the same search
+        assert np.array_equal(a, b)
+    assert counts["visit"] > 0 and counts["dist"] > 0, "instrumentation saw nothing"
+    return counts["visit"] // 2, counts["dist"] // 2, int(out[1].shape[0])
 
 
 def _polydisperse_packing(rng, dim, side_small, r_min=0.01, ratio=10.0):

@@ -31,6 +31,18 @@ def relative_velocity(v_1, w_1, v_2, w_2, normal, arm_1, arm_2):
 
 
 @inline
+def twisted(shear, normal, w_1, w_2, dt):
+    """The stored shear force turned about the contact normal by the contact's mean spin
+    about it, ((w_1 + w_2) / 2 . n) dt: PFC's second rotation of the shear force, so that
+    a pair spinning rigidly about its line of centres carries its shear force along."""
+    phi = 0.5 * V.dot(V.add(w_1, w_2), normal) * dt
+    c = math.cos(phi)
+    s = math.sin(phi)
+    return V.add(V.add(V.scale(shear, c), V.scale(V.cross(normal, shear), s)),
+                 V.scale(normal, V.dot(normal, shear) * (1.0 - c)))
+
+
+@inline
 def _spun(w, torque, inertia, i, h, dim, rotation):
     """Angular velocity advanced by half a step with the current moment (for v_sync)."""
     if not rotation:
@@ -99,6 +111,8 @@ def ball_ball_kernel(dim, friction, rotation):
                 kn, ks = stiffness(radius[i], radius[j], law, dim)
                 m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
                 old = V.load(shear, p, dim) if friction else V.ZERO
+                if friction and rotation and dim == 3:
+                    old = twisted(old, normal, w_i, w_j, dt)
                 force, new, fn, slip, dash = linear_law(normal, delta, v_rel, old, kn, ks,
                                                         m_eff, law, dt, friction, v_sync)
                 V.store(pair_force, p, force, dim)           # Eq. (10): +F on j, -F on i
@@ -170,8 +184,6 @@ def ball_facet_kernel(dim, friction, rotation):
                 for a in range(lo, hi):
                     if accepted[a] != 1 or a == best:
                         continue
-                    if facet_wall[wall_facet[a]] != facet_wall[wall_facet[best]]:
-                        continue
                     n_a = V.sub(V.load(point, a, dim), x)
                     gap = V.dot(V.sub(q_b, V.load(point, a, dim)), n_a) / V.norm(n_a)
                     if abs(gap) < SEAM_TOLERANCE * r:
@@ -207,10 +219,11 @@ def ball_facet_kernel(dim, friction, rotation):
                         old = V.load(history, c, dim)
                     else:                                    # contact moved across a seam
                         for s in range(lo, hi):
-                            if (accepted[s] != 1 and history[s, flag] > 0.0
-                                    and facet_wall[wall_facet[s]] == facet_wall[f]):
+                            if accepted[s] != 1 and history[s, flag] > 0.0:
                                 old = V.load(history, s, dim)
                                 break
+                if friction and rotation and dim == 3:
+                    old = twisted(old, normal, w, V.ZERO, dt)
                 force, new, fn, slip, dash = linear_law(normal, delta, v_rel, old, kn, ks,
                                                         mass[i], law, dt, friction, v_sync)
                 on_ball = V.scale(force, -1.0)               # Eq. (10): the wall gets +F

@@ -76,6 +76,10 @@ class LinearModel:
         if (emod is None) == (kn is None):
             raise InputError("LinearModel: give exactly one of emod= (deformability rule, "
                              "Pa) or kn= (direct normal stiffness, N/m).")
+        if emod is not None and ks is not None:
+            raise InputError("LinearModel: ks= is only used with kn= (direct stiffnesses); with "
+                             "emod= the shear stiffness is kn / kratio. Give kratio= instead, "
+                             "or kn= and ks=.")
         fix_pos = "Use a positive value."
         self.emod = None if emod is None else _check_number("emod", emod, low=0.0,
                                                               low_inclusive=False, fix=fix_pos)
