@@ -166,6 +166,8 @@ class Simulation:
             # at t = 0 gets no shear increment and no loss is booked for a step not run.
             self._contact_forces(dt=0.0)
             self._gather(self.balls.mass, self.gravity, *self._gather_args())
+        self._check_overlap()
+        self._next_step = self._step_bound()   # the first step is checked like the others
         self._energy0 = self._mechanical_energy()
 
     # ------------------------------------------------------------------ the cycle (Fig. 1)
@@ -176,6 +178,7 @@ class Simulation:
         self._detect_contacts()                # Eqs. (1)-(3) at x(t+dt)
         self._contact_forces()                 # Eqs. (4)-(10): F(t+dt)
         self._law_of_motion(first_half=False)  # Eqs. (11)-(14): v(t+dt)
+        self._check_overlap()                  # refuse with the completed step kept
 
     def run(self, steps=None, time=None, progress=False, callback=None, every=1):
         """Run cycles: ``steps`` of them, or enough to advance by ``time`` [s].
@@ -252,6 +255,14 @@ class Simulation:
             self._gather(b.mass, self.gravity, *self._gather_args())
             self._kick_half()
 
+    def _step_bound(self):
+        """Bound on the next step's length / radius from v and F now (as the kick does)."""
+        b = self.balls
+        accel = np.linalg.norm(b.force, axis=1) / b.mass
+        accel[b.fixed] = 0.0
+        speed = np.linalg.norm(b.vel, axis=1)
+        return float(np.max((speed + 0.5 * self.dt * accel) * self.dt / b.radius))
+
     def _kick_half(self):
         b = self.balls
         loss, work, step = self._kick(b.vel, b.angular, b.mass, b.inertia, b.radius, b.fixed,
@@ -311,6 +322,9 @@ class Simulation:
         self.ledger["wall_work"] += 0.5 * (self._wall_power + power) * dt
         self._wall_power = power
         self._worst_overlap = worst
+
+    def _check_overlap(self):
+        worst = self._worst_overlap
         if worst > self.max_overlap:
             raise StabilityError(
                 f"t={self.time:.6g} s: a contact overlap reached {worst:.2f} of the ball "
@@ -328,6 +342,8 @@ class Simulation:
                                  "or inf position or velocity; the run became unstable. "
                                  "Reduce dt or check the inputs.")
         self._handle_exits()
+        if hasattr(self, "_energy0"):
+            self._track_flow()
         old_pairs, old_shear = self._pairs, getattr(self, "_shear", None)
         self._pairs = neighbors.ball_pairs(b.pos, b.radius, self.skin)
         row_start, pair_j, _, _ = self._pairs
@@ -482,7 +498,8 @@ class Simulation:
         done by moving or removed walls on the balls), ``fixity_work`` (work done to hold
         fixed balls' velocities), ``removed`` (energy of balls removed from the domain).
         ``residual`` = stored now + losses - work - stored at start: zero up to the time
-        discretisation error; ``residual_relative`` scales it by the energy that flowed.
+        discretisation error; ``residual_relative`` scales it by the energy that flowed
+        (the largest of: kinetic + strain energy seen, gravity's release, losses, work).
         """
         now = self._mechanical_energy()
         e0 = self._energy0
@@ -490,15 +507,26 @@ class Simulation:
         stored = sum(now.values())
         losses = L["friction_loss"] + L["dashpot_loss"] + L["damping_loss"] + L["removed"]
         residual = stored + losses - L["wall_work"] - L["fixity_work"] - sum(e0.values())
-        scale = max(now["kinetic"] + now["rotational"] + now["strain"],
-                    e0["kinetic"] + e0["rotational"] + e0["strain"],
-                    abs(now["gravity"] - e0["gravity"]), losses,
-                    abs(L["wall_work"]), abs(L["fixity_work"]), 1e-300)
+        scale = max(self._track_flow(now), losses, abs(L["wall_work"]),
+                    abs(L["fixity_work"]), 1e-300)
         out = dict(now)
         out.update(L)
         out["residual"] = residual
         out["residual_relative"] = residual / scale
         return out
+
+    def _track_flow(self, now=None):
+        """Largest energy in motion or springs, or released by gravity, seen so far [J].
+
+        Sampled at every neighbour rebuild and energy() call; it scales the residual.
+        """
+        now = now or self._mechanical_energy()
+        e0 = getattr(self, "_energy0", now)
+        flow = max(now["kinetic"] + now["rotational"] + now["strain"],
+                   e0["kinetic"] + e0["rotational"] + e0["strain"],
+                   abs(now["gravity"] - e0["gravity"]))
+        self._flow_max = max(getattr(self, "_flow_max", 0.0), flow)
+        return self._flow_max
 
     # ------------------------------------------------------------------ reports
     def _overlap_report(self, limit):

@@ -24,7 +24,7 @@ def critical_timestep(balls, model, dim, has_walls, rotation=True, coordination=
     >>> s = gr.Scene(dim=2)
     >>> _ = s.add_balls([[0.0, 0.0]], radius=0.01, density=1000.0)
     >>> dt = critical_timestep(s.balls, gr.LinearModel(kn=1e5), 2, has_walls=False)
-    >>> round(dt / np.sqrt(s.balls.mass[0] / (4 * 1e5)), 6)
+    >>> float(round(dt / np.sqrt(s.balls.mass[0] / (4 * 1e5)), 6))
     1.0
     """
     if len(balls) == 0:
@@ -36,7 +36,17 @@ def critical_timestep(balls, model, dim, has_walls, rotation=True, coordination=
     dt = np.sqrt(balls.mass / (z * (kn + (ks if model.friction else 0.0)))).min()
     if rotation and model.friction:
         dt = min(dt, np.sqrt(balls.inertia / (z * ks * r**2)).min())
-    return float(dt)
+    return float(dt * dashpot_factor(max(model.dp_nratio, model.dp_sratio)))
+
+
+def dashpot_factor(zeta):
+    """How much a dashpot of damping ratio ``zeta`` shortens the critical timestep.
+
+    Central differences on x'' = -w^2 x - 2 zeta w x' are stable for
+    dt < (2/w)(sqrt(1 + zeta^2) - zeta); the estimate keeps its margin and takes the same
+    factor (1 without dashpots, 0.76 at zeta = 0.28, i.e. restitution 0.4; 0.48 at 0.8).
+    """
+    return float(np.sqrt(1.0 + zeta * zeta) - zeta)
 
 
 def contact_duration(model, r1, r2=None, m1=None, m2=None, *, dim):
@@ -52,4 +62,4 @@ def restitution(damping_ratio):
     return float(np.exp(-z * np.pi / np.sqrt(1.0 - z * z)))
 
 
-__all__ = ["critical_timestep", "contact_duration", "restitution"]
+__all__ = ["critical_timestep", "dashpot_factor", "contact_duration", "restitution"]
