@@ -115,3 +115,23 @@ def norm(a):
 
 
 ZERO = (0.0, 0.0, 0.0)
+
+
+@inline
+def load_angular_at(a, i, col, dim):
+    """An angular 3-vector stored in row ``i`` of ``a`` from column ``col`` on
+    (1 column in 2D, 3 in 3D): for history arrays that keep several quantities per row."""
+    if dim == 3:
+        return (a[i, col], a[i, col + 1], a[i, col + 2])
+    return (0.0, 0.0, a[i, col])
+
+
+@inline
+def store_angular_at(a, i, col, v, dim):
+    """Write an angular 3-vector into row ``i`` of ``a`` from column ``col`` on."""
+    if dim == 3:
+        a[i, col] = v[0]
+        a[i, col + 1] = v[1]
+        a[i, col + 2] = v[2]
+    else:
+        a[i, col] = v[2]

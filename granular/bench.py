@@ -12,6 +12,7 @@ import sys
 import tempfile
 import time
 import tracemalloc
+import warnings
 
 import numba
 import numpy as np
@@ -78,8 +79,11 @@ def clone(sim, model=None, rotation=None, walls=True, gravity=True):
     if walls:
         for w in sim.walls:
             scene.add_wall(w)
-    return Simulation(scene, model or sim.model, dt=sim.dt, local_damping=sim.local_damping,
-                      max_initial_overlap=1.0, threads=sim.threads)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # the settled pile's own overlaps
+        return Simulation(scene, model or sim.model, dt=sim.dt,
+                          local_damping=sim.local_damping, max_initial_overlap=1.0,
+                          threads=sim.threads)
 
 
 def main(args):

@@ -23,6 +23,10 @@ from .motion import motion_kernels
 from .scene import Scene
 from .timestep import critical_timestep
 
+#: Initial overlaps above this fraction of the radius are reported with a warning (a
+#: settled pile of Table 1's soft material already overlaps by a few per cent).
+WARN_INITIAL_OVERLAP = 0.05
+
 #: Below this many balls the kernels run on one thread by default.
 PARALLEL_MIN_BALLS = 4000
 
@@ -147,8 +151,10 @@ class Simulation:
                              f"{numba.config.NUMBA_NUM_THREADS} (numba's thread count).")
         self.threads = int(threads)
         self.friction = model.friction
-        self._ball_ball = ball_ball_kernel(self.dim, self.friction, self.rotation)
-        self._ball_facet = ball_facet_kernel(self.dim, self.friction, self.rotation)
+        self.rolling = model.rolling and self.rotation
+        self._ball_ball = ball_ball_kernel(self.dim, self.friction, self.rotation, self.rolling)
+        self._ball_facet = ball_facet_kernel(self.dim, self.friction, self.rotation,
+                                             self.rolling)
         self._gather, self._kick, self._drift = motion_kernels(self.dim, self.rotation)
 
         self.ledger = dict(friction_loss=0.0, dashpot_loss=0.0, damping_loss=0.0,
@@ -301,7 +307,7 @@ class Simulation:
         row_start, pair_j, _, _ = self._pairs
         strain, slip, dash, worst = self._ball_ball(
             b.pos, b.vel, b.angular, b.radius, b.mass, b.inertia, b.force, b.torque_angular,
-            row_start, pair_j, self._shear,
+            row_start, pair_j, self._shear, self._roll,
             self.law, dt, self._pair_force, self._torque_i, self._torque_j)
         power = 0.0
         if self.n_facets:
@@ -357,11 +363,16 @@ class Simulation:
         if self.friction and old_pairs is not None:
             neighbors.carry_history(old_pairs[0], old_pairs[1], old_shear,
                                     row_start, pair_j, self._shear)
+        old_roll = getattr(self, "_roll", None)
+        self._roll = np.zeros((n_pairs if self.rolling else 0, ang))
+        if self.rolling and old_pairs is not None:
+            neighbors.carry_history(old_pairs[0], old_pairs[1], old_roll,
+                                    row_start, pair_j, self._roll)
         old_rows, old_hist = self._facet_rows, getattr(self, "_wall_history", None)
         self._facet_rows = neighbors.facet_candidates(b.pos, b.radius, self.skin,
                                                       self.facets, self.facet_on)
         n_cand = self._facet_rows[1].shape[0]
-        self._wall_history = np.zeros((n_cand, dim + 1))
+        self._wall_history = np.zeros((n_cand, dim + (ang if self.rolling else 0) + 1))
         if old_rows is not None and old_rows[1].shape[0]:
             neighbors.carry_history(old_rows[0], old_rows[1], old_hist,
                                     self._facet_rows[0], self._facet_rows[1],
@@ -431,6 +442,9 @@ class Simulation:
         if self.friction:
             s = self._wall_history[on, :self.dim]
             e += 0.5 * np.sum(s * s, axis=1) / ks
+        if self.rolling:
+            m = self._wall_history[on, self.dim:-1]
+            e += 0.5 * np.sum(m * m, axis=1) / (ks * r * r)
         return float(e.sum())
 
     def wall_forces(self):
@@ -471,6 +485,8 @@ class Simulation:
         keep[out] = False
         new_index = np.cumsum(keep) - 1
         if self._pairs is not None:
+            kept = _kept_pairs(self._pairs[0], self._pairs[1], keep)
+            self._roll = self._roll[kept] if self._roll.shape[0] else self._roll
             self._pairs, self._shear = _renumber(self._pairs[0], self._pairs[1], self._shear,
                                                  keep, new_index, self.friction)
             rows, self._wall_history = _renumber(self._facet_rows[0], self._facet_rows[1],
@@ -561,12 +577,12 @@ class Simulation:
                     f"{self.walls[w].name or w} by {wall_ratio[k]:.2f} of its radius (limit "
                     f"{limit}). Move the ball away from the wall (or the wall), shrink it, or "
                     "raise max_initial_overlap if the stored energy is intended.")
-            if wall_ratio.max() > 0.01:
+            if wall_ratio.max() > WARN_INITIAL_OVERLAP:
                 warnings.warn(f"Simulation: {int((wall_ratio > 0).sum())} balls start "
                               "overlapping walls, the largest by "
                               f"{wall_ratio.max():.3f} of its radius; their strain energy will "
                               "be released as motion.", stacklevel=3)
-        if report["max_ratio"] > 0.01:
+        if report["max_ratio"] > WARN_INITIAL_OVERLAP:
             warnings.warn(f"Simulation: {report['count']} ball pairs start overlapping, the "
                           f"largest by {report['max_ratio']:.3f} of the smaller radius; their "
                           "strain energy will be released as motion.", stacklevel=3)
@@ -592,6 +608,12 @@ class Simulation:
     def __repr__(self):
         return (f"Simulation(dim={self.dim}, balls={len(self.balls)}, t={self.time:.6g} s, "
                 f"dt={self.dt:.3g} s, steps={self.steps})")
+
+
+def _kept_pairs(row_start, other, keep):
+    """Mask of the pairs whose two balls are both kept."""
+    owner = np.repeat(np.arange(row_start.shape[0] - 1), np.diff(row_start))
+    return keep[owner] & keep[other]
 
 
 def _renumber(row_start, other, hist, keep, new_index, has_hist):

@@ -11,7 +11,8 @@ import math
 from .. import _vec as V
 from .._jit import inline, pjit, prange
 from ..geometry import closest_on_facet, facet_normal
-from .linear import damped, linear_law, stiffness
+from .linear import RR_FRIC, damped, linear_law, stiffness
+from .rolling import effective_radius, rolling_law
 
 #: Two wall contacts of one ball and one wall are the same contact (a mesh seam) when the
 #: second closest point lies within this fraction of R of the first contact's tangent plane.
@@ -51,24 +52,27 @@ def _spun(w, torque, inertia, i, h, dim, rotation):
 
 
 @functools.lru_cache(maxsize=None)
-def ball_ball_kernel(dim, friction, rotation):
+def ball_ball_kernel(dim, friction, rotation, rolling=False):
     """Compiled ball-ball force kernel for one dimension and feature set.
 
     The kernel implements Eqs. (1)-(10) for every pair of the half list::
 
-        strain, e_slip, e_dash, worst = kernel(pos, vel, omega, radius, mass, row_start,
-                                               pair_j, shear, law, dt, pair_force,
+        strain, e_slip, e_dash, worst = kernel(pos, vel, omega, radius, mass, inertia,
+                                               force_now, torque_now, row_start, pair_j,
+                                               shear, roll, law, dt, pair_force,
                                                torque_i, torque_j)
 
     ``pair_force[p]`` is the force on the other ball ``j`` (the owner ``i`` gets minus it);
     ``torque_i``/``torque_j`` are the moments on each. Returns the contact strain energy
     [J], the energy lost to slip and dashpots in this step [J] and the largest overlap
-    ratio delta / min(R_i, R_j).
+    ratio delta / min(R_i, R_j). ``roll`` holds the rolling moments when ``rolling``.
     """
+    rolling = rolling and rotation and friction
 
     @pjit
     def ball_ball_forces(pos, vel, omega, radius, mass, inertia, force_now, torque_now,
-                         row_start, pair_j, shear, law, dt, pair_force, torque_i, torque_j):
+                         row_start, pair_j, shear, roll, law, dt, pair_force, torque_i,
+                         torque_j):
         n = pos.shape[0]
         strain = 0.0
         e_slip = 0.0
@@ -87,6 +91,8 @@ def ball_ball_kernel(dim, friction, rotation):
                     V.store(pair_force, p, V.ZERO, dim)
                     if friction:
                         V.store(shear, p, V.ZERO, dim)
+                    if rolling:
+                        V.store_angular(roll, p, V.ZERO, dim)
                     if rotation:
                         V.store_angular(torque_i, p, V.ZERO, dim)
                         V.store_angular(torque_j, p, V.ZERO, dim)
@@ -122,8 +128,19 @@ def ball_ball_kernel(dim, friction, rotation):
                     e_strain += 0.5 * V.dot(new, new) / ks
                 if rotation:
                     n_x_f = V.cross(normal, force)
-                    V.store_angular(torque_i, p, V.scale(n_x_f, -arm_i), dim)  # Eq. (10)
-                    V.store_angular(torque_j, p, V.scale(n_x_f, -arm_j), dim)
+                    m_i = V.scale(n_x_f, -arm_i)                # Eq. (10)
+                    m_j = V.scale(n_x_f, -arm_j)
+                    if rolling:
+                        m_r, e_roll, slip_roll = rolling_law(
+                            normal, V.sub(w_j, w_i), V.load_angular(roll, p, dim), ks,
+                            effective_radius(radius[i], radius[j]), fn, law[RR_FRIC], dt)
+                        V.store_angular(roll, p, m_r, dim)
+                        m_i = V.sub(m_i, m_r)
+                        m_j = V.add(m_j, m_r)
+                        e_strain += e_roll
+                        slip += slip_roll
+                    V.store_angular(torque_i, p, m_i, dim)
+                    V.store_angular(torque_j, p, m_j, dim)
                 strain += e_strain
                 e_slip += slip
                 e_dash += dash
@@ -134,7 +151,7 @@ def ball_ball_kernel(dim, friction, rotation):
 
 
 @functools.lru_cache(maxsize=None)
-def ball_facet_kernel(dim, friction, rotation):
+def ball_facet_kernel(dim, friction, rotation, rolling=False):
     """Compiled ball-facet force kernel (walls are body 2, the ball body 1).
 
     For each ball the candidate facets are tested (Eq. 1-2 with the closest point on the
@@ -143,10 +160,12 @@ def ball_facet_kernel(dim, friction, rotation):
     facet (a seam, edge or vertex) and is dropped, so a mesh never doubles a force.
     Shear history moves with the contact when it passes from one facet to the next.
 
-    ``history[c]`` holds the shear force (dim columns) and a was-active flag (last column).
+    ``history[c]`` holds the shear force (dim columns), the rolling moment when
+    ``rolling`` (1 column in 2D, 3 in 3D) and a was-active flag (last column).
     ``wall_force[c]`` is the force on the ball. Returns strain, slip and dashpot energies
     [J], the power of the walls on the balls [W] and the worst overlap ratio delta / R.
     """
+    rolling = rolling and rotation and friction
 
     @pjit
     def ball_facet_forces(pos, vel, omega, radius, mass, inertia, force_now, torque_now,
@@ -213,24 +232,31 @@ def ball_facet_kernel(dim, friction, rotation):
                         _spun(w, torque_now, inertia, i, h, dim, rotation),
                         v_wall, V.ZERO, normal, arm, 0.0)
                 kn, ks = stiffness(r, -1.0, law, dim)
-                old = V.ZERO
-                if friction:
-                    if history[c, flag] > 0.0:
-                        old = V.load(history, c, dim)
-                    else:                                    # contact moved across a seam
-                        for s in range(lo, hi):
-                            if accepted[s] != 1 and history[s, flag] > 0.0:
-                                old = V.load(history, s, dim)
-                                break
+                src = c
+                if history[c, flag] == 0.0:                  # contact moved across a seam
+                    for s in range(lo, hi):
+                        if accepted[s] != 1 and history[s, flag] > 0.0:
+                            src = s
+                            break
+                old = V.load(history, src, dim) if friction else V.ZERO
                 if friction and rotation and dim == 3:
                     old = twisted(old, normal, w, V.ZERO, dt)
                 force, new, fn, slip, dash = linear_law(normal, delta, v_rel, old, kn, ks,
                                                         mass[i], law, dt, friction, v_sync)
                 on_ball = V.scale(force, -1.0)               # Eq. (10): the wall gets +F
                 V.store(wall_force, c, on_ball, dim)
-                if rotation:
-                    V.store_angular(wall_torque, c, V.scale(V.cross(normal, force), -arm), dim)
                 e_strain = 0.5 * fn * fn / kn
+                if rotation:
+                    m_ball = V.scale(V.cross(normal, force), -arm)
+                    if rolling:                              # the wall does not spin
+                        m_r, e_roll, slip_roll = rolling_law(
+                            normal, V.scale(w, -1.0), V.load_angular_at(history, src, dim, dim),
+                            ks, effective_radius(r, -1.0), fn, law[RR_FRIC], dt)
+                        V.store_angular_at(history, c, dim, m_r, dim)
+                        m_ball = V.sub(m_ball, m_r)
+                        e_strain += e_roll
+                        slip += slip_roll
+                    V.store_angular(wall_torque, c, m_ball, dim)
                 if friction:
                     V.store(history, c, new, dim)
                     e_strain += 0.5 * V.dot(new, new) / ks

@@ -14,8 +14,8 @@ from .._jit import inline, njit
 from ..errors import InputError
 
 # Layout of the packed parameter array that kernels receive (float64).
-EMOD, KRATIO, KN, KS, FRIC, DP_N, DP_S, DP_MODE, DEFORMABLE = range(9)
-N_PARAMS = 9
+EMOD, KRATIO, KN, KS, FRIC, DP_N, DP_S, DP_MODE, DEFORMABLE, RR_FRIC = range(10)
+N_PARAMS = 10
 
 
 def _check_number(name, value, *, low=None, low_inclusive=True, fix=""):
@@ -61,6 +61,9 @@ class LinearModel:
     kn, ks : float, optional
         Direct normal and shear stiffness [N/m] instead of the deformability rule.
         ``ks`` defaults to ``kn / kratio``.
+    rr_fric : float
+        Rolling resistance coefficient mu_r [-] of PFC's rrlinear sub-model (default 0:
+        off). See :mod:`granular.contact.rolling`.
 
     Examples
     --------
@@ -72,7 +75,7 @@ class LinearModel:
     """
 
     def __init__(self, emod=None, kratio=1.0, fric=0.0, dp_nratio=0.0, dp_sratio=0.0,
-                 dp_mode=0, kn=None, ks=None):
+                 dp_mode=0, kn=None, ks=None, rr_fric=0.0):
         if (emod is None) == (kn is None):
             raise InputError("LinearModel: give exactly one of emod= (deformability rule, "
                              "Pa) or kn= (direct normal stiffness, N/m).")
@@ -99,11 +102,21 @@ class LinearModel:
             raise InputError(f"LinearModel: dp_mode={dp_mode!r} must be 0, 1, 2 or 3 "
                              "(PFC's dashpot modes).")
         self.dp_mode = int(dp_mode)
+        self.rr_fric = _check_number("rr_fric", rr_fric, low=0.0,
+                                     fix="Use mu_r >= 0 (0: no rolling resistance).")
+        if self.rr_fric > 0.0 and self.fric == 0.0:
+            raise InputError("LinearModel: rr_fric > 0 needs fric > 0 (rolling resistance "
+                             "uses the shear stiffness of a frictional contact).")
 
     @property
     def friction(self):
         """True when the model carries a shear force (and so needs shear history)."""
         return self.fric > 0.0
+
+    @property
+    def rolling(self):
+        """True when the model resists rolling (and so keeps a rolling moment history)."""
+        return self.rr_fric > 0.0
 
     @property
     def damped(self):
@@ -121,6 +134,7 @@ class LinearModel:
         p[DP_S] = self.dp_sratio
         p[DP_MODE] = self.dp_mode
         p[DEFORMABLE] = 1.0 if self.emod is not None else 0.0
+        p[RR_FRIC] = self.rr_fric
         return p
 
     def normal_stiffness(self, r1, r2=None, *, dim):
@@ -135,7 +149,7 @@ class LinearModel:
         stiff = f"emod={self.emod:g}" if self.emod is not None else f"kn={self.kn:g}"
         return (f"LinearModel({stiff}, kratio={self.kratio:g}, fric={self.fric:g}, "
                 f"dp_nratio={self.dp_nratio:g}, dp_sratio={self.dp_sratio:g}, "
-                f"dp_mode={self.dp_mode})")
+                f"dp_mode={self.dp_mode}, rr_fric={self.rr_fric:g})")
 
 
 @inline

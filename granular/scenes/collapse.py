@@ -136,3 +136,126 @@ def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,
                 particles=len(radius), porosity=1.0 - solid / volume,
                 paper_particles=CASES[case][0] if length is None and height is None else None)
     return scene, info
+
+
+def default_model(rr_fric=0.0, restitution=None, dp_nratio=None):
+    """Table 1's linear model, with optional rolling resistance and normal dashpot.
+
+    ``restitution`` (e.g. 0.4) sets the normal dashpot ratio from
+    e = exp(-zeta pi / sqrt(1 - zeta^2)); the paper gives no damping, so it is a choice.
+    """
+    if restitution is not None:
+        ln_e = math.log(restitution)
+        dp_nratio = -ln_e / math.sqrt(math.pi**2 + ln_e**2)
+    return LinearModel(emod=TABLE1["emod"], kratio=TABLE1["kratio"], fric=TABLE1["fric"],
+                       dp_nratio=dp_nratio or 0.0, rr_fric=rr_fric)
+
+
+def measure_deposit(sim, info, bin_width=None, front_layers=1.5):
+    """Height, deposit length, inclination (and baffle-2 figures) of the current state.
+
+    Returns a dict in SI units plus ``*_mm`` / ``*_deg`` figures (see
+    :mod:`granular.measure` for the definitions).
+    """
+    from .. import measure
+    b = sim.balls
+    dim = sim.dim
+    r_max = float(b.radius.max())
+    bin_width = bin_width or 2.0 * r_max
+    x_max = BOX_M[0]
+    width = BOX_M[1] if dim == 3 else None
+    x, h = measure.profile(b.pos, b.radius, bin_width, x_max,
+                           width_bins=max(int(BOX_M[1] / bin_width), 1) if dim == 3 else 1,
+                           y_range=(0.0, BOX_M[1]))
+    m = measure.mass_per_length(b.pos, b.mass, bin_width, x_max)
+    layer = measure.layer_mass_per_length(b.radius, b.density, dim, width)
+    front = measure.deposit_front(x, m, layer, front_layers=front_layers)
+    inside = x <= front
+    h_dep = np.where(inside, h, 0.0)
+    height = float(h_dep.max())
+    angle, line = measure.inclination(x, h_dep, x_end=front)
+    out = dict(height_m=height, length_m=front, angle_deg=angle, fit=line,
+               profile_x=x, profile_h=h, bin_width_m=bin_width,
+               height_mm=1e3 * height, length_mm=1e3 * front)
+    S = info.get("S")
+    if S is not None:
+        x2 = info["L"] + S
+        near = (x < x2) & (x >= x2 - 2.0 * bin_width)
+        out["baffle2_height_mm"] = 1e3 * float(h[near].mean()) if near.any() else 0.0
+        a2, line2 = measure.inclination(x, np.where(x < x2, h, 0.0), x_end=x2)
+        out["baffle2_angle_deg"] = a2
+        out["baffle2_fit"] = line2
+    return out
+
+
+def deposit_at_rest(sim, info, rest_energy=0.01, front_layers=1.5):
+    """True when the deposit's mean kinetic energy per ball is below ``rest_energy`` x
+    m g R (mean ball): balls beyond the deposit front (rolling away) do not count."""
+    b = sim.balls
+    dep = measure_deposit(sim, info, front_layers=front_layers)
+    inside = b.pos[:, 0] <= dep["length_m"]
+    if not inside.any():
+        return False
+    v2 = np.sum(b.vel[inside] ** 2, axis=1)
+    ke = 0.5 * np.mean(b.mass[inside] * v2)
+    scale = float(np.mean(b.mass)) * 9.81 * float(np.mean(b.radius))
+    return bool(ke < rest_energy * scale)
+
+
+def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, model=None,
+                 local_damping=0.0, baffle_speed=None, max_time=None, check_every=0.05,
+                 rest_energy=0.01, progress=False, rotation=True):
+    """Build a case, withdraw baffle 1, run until the deposit rests; measure it.
+
+    Returns ``(sim, result)``; ``result`` holds the measurements, the end reason
+    (``'rest'``, ``'time cap'`` or ``'interrupted'``) and run statistics.
+    """
+    import time as _time
+    scene, info = column_scene(case, dim, scale, length, height, seed, rotation=rotation)
+    if baffle_speed:
+        baffle = scene.walls[1]
+        baffle.velocity_function = walls.lift(baffle_speed, dim)
+    model = model or default_model()
+    t0 = _time.perf_counter()
+    sim = Simulation(scene, model, local_damping=local_damping, max_initial_overlap=0.5)
+    pos0 = sim.balls.pos.copy()
+    if not baffle_speed:
+        sim.remove_wall(1)                                   # instant withdrawal
+    else:
+        lift_time = (info["H"] + 4 * float(scene.balls.radius.max())) / baffle_speed
+        sim.at(lift_time, lambda s: s.remove_wall(1))
+    if max_time is None:
+        max_time = 1.0 + 3.0 * math.sqrt(2.0 * info["H"] / 9.81)
+    reason = "time cap"
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=round(max_time, 2), unit="s(sim)", mininterval=0.5)
+    try:
+        while sim.time < max_time - 1e-12:
+            before = sim.time
+            sim.run(time=min(check_every, max_time - sim.time))
+            if bar is not None:
+                bar.update(round(sim.time - before, 4))
+            if sim.time > 0.3 and deposit_at_rest(sim, info, rest_energy):
+                reason = "rest"
+                break
+    except KeyboardInterrupt:
+        reason = "interrupted"
+    finally:
+        if bar is not None:
+            bar.close()
+    wall_s = _time.perf_counter() - t0
+    result = measure_deposit(sim, info)
+    e = sim.energy()
+    com0 = (pos0 * sim.balls.mass[:, None]).sum(0) / sim.balls.mass.sum() \
+        if len(pos0) == len(sim.balls) else None
+    com = (sim.balls.pos * sim.balls.mass[:, None]).sum(0) / sim.balls.mass.sum()
+    result.update(info)
+    result.update(dict(end=reason, sim_time_s=sim.time, steps=sim.steps, dt_s=sim.dt,
+                       wall_s=wall_s, energy_residual=e["residual_relative"], energy=e,
+                       com_drop_mm=1e3 * float(com0[-1] - com[-1]) if com0 is not None else None,
+                       displacement=np.linalg.norm(sim.balls.pos - pos0, axis=1)
+                       if len(pos0) == len(sim.balls) else None,
+                       model=repr(model), local_damping=local_damping))
+    return sim, result

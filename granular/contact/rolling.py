@@ -1,0 +1,48 @@
+"""Rolling resistance: PFC's rrlinear sub-model, for discs and spheres alike.
+
+A rolling spring-slider between two bodies resists their relative rotation::
+
+    k_r = k_s R_eff^2,   R_eff = R1 R2 / (R1 + R2) ball-ball,  R ball-facet
+    M_r <- M_r - k_r (w2 - w1)_b dt          (b: the bending part, normal to n, in 3D)
+    |M_r| <= M* = mu_r R_eff F_n            (F_n: the normal spring force)
+
+Body 2 gets +M_r, body 1 gets -M_r. In 2D (w along z, n in the plane) the whole relative
+spin is bending, so the same lines give PFC2D's scalar rolling moment.
+"""
+
+from .. import _vec as V
+from .._jit import inline
+
+
+@inline
+def effective_radius(r1, r2):
+    """R_eff of rrlinear: R1 R2 / (R1 + R2) ball-ball, R1 ball-facet (``r2 < 0``)."""
+    if r2 < 0.0:
+        return r1
+    return r1 * r2 / (r1 + r2)
+
+
+@inline
+def rolling_law(normal, w_rel, moment, ks, r_eff, fn_spring, mu_r, dt):
+    """New rolling moment on body 2, its strain energy and the energy lost to rolling slip.
+
+    ``w_rel`` = w2 - w1 (3-vectors), ``moment`` the rolling moment stored last step.
+    """
+    kr = ks * r_eff * r_eff
+    old_mag = V.norm(moment)
+    m = V.sub(moment, V.scale(normal, V.dot(moment, normal)))   # keep it in the plane
+    m_mag = V.norm(m)
+    if m_mag > 0.0:
+        m = V.scale(m, old_mag / m_mag)
+    bend = V.sub(w_rel, V.scale(normal, V.dot(w_rel, normal)))
+    trial = V.sub(m, V.scale(bend, kr * dt))
+    m_max = mu_r * r_eff * fn_spring
+    trial_mag = V.norm(trial)
+    e_slip = 0.0
+    if trial_mag > m_max:
+        trial = V.scale(trial, m_max / trial_mag) if trial_mag > 0.0 else V.ZERO
+        e_slip = m_max * (trial_mag - m_max) / kr
+    e_strain = 0.5 * V.dot(trial, trial) / kr if kr > 0.0 else 0.0
+    return trial, e_strain, e_slip
+
+
