@@ -135,7 +135,8 @@ def main(args):
                 ("no rotation", clone(sim, rotation=False)),
                 ("frictionless (no shear history)",
                  clone(sim, model=LinearModel(emod=1e6, kratio=1.0, fric=0.0))),
-                ("no walls, no gravity", clone(sim, walls=False, gravity=False)),
+                ("no gravity, walls kept", clone(sim, gravity=False)),
+                ("no gravity, no walls (no facet search)", clone(sim, walls=False, gravity=False)),
             ]
             med = {}
             for _ in range(args.repeats):
@@ -145,5 +146,5 @@ def main(args):
             print(f"  only what the scene needs ({th} threads, same pile):")
             for name, _ in variants:
                 m = statistics.median(med[name])
-                print(f"    {name:34s} {m:.3g} particle-steps/s  x{m / full:.2f}")
+                print(f"    {name:40s} {m:.3g} particle-steps/s  x{m / full:.2f}")
     return 0
