@@ -80,7 +80,7 @@ class Simulation:
     """
 
     def __init__(self, scene, model, dt=None, skin=None, local_damping=0.0, safety=0.5,
-                 force_dt=False, on_exit="error", max_overlap=0.5, max_step=0.25,
+                 force_dt=False, on_exit="error", max_overlap=0.5, max_step=0.5,
                  max_initial_overlap=0.25, threads=None):
         if not isinstance(scene, Scene):
             raise InputError(f"Simulation: scene must be a granular.Scene, got {type(scene).__name__}.")
