@@ -1,4 +1,4 @@
-"""The ``granular`` command: ``granular demo`` (main job for now) and ``granular bench``."""
+"""The ``granular`` command: ``collapse`` (the main job), ``demo``, ``calibrate``, ``bench``."""
 import argparse
 import sys
 
@@ -18,6 +18,16 @@ def _demo(args):
     return 0
 
 
+def _collapse(args):
+    from .collapse_job import main as collapse_main
+    return collapse_main(args)
+
+
+def _calibrate(args):
+    from .calibrate import main as calibrate_main
+    return calibrate_main(args)
+
+
 def _bench(args):
     from .bench import main as bench_main
     return bench_main(args)
@@ -34,6 +44,40 @@ def main(argv=None):
     d.add_argument("--plot", default="demo.png", help="figure file ('' for none)")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=_demo)
+    from .collapse_job import DEFAULT_RESTITUTION, DEFAULT_RR_FRIC
+    c = sub.add_parser("collapse", help="the paper's column collapse (Tables 2-5), measured "
+                       "and compared with PFC and the experiment")
+    c.add_argument("--case", type=int, default=1, choices=range(1, 7))
+    c.add_argument("--dim", type=int, default=2, choices=(2, 3))
+    c.add_argument("--scale", type=float, default=1.0,
+                   help="multiply ball radii (>1: fewer, larger balls)")
+    c.add_argument("--length-mm", type=float, default=None, help="custom column length L")
+    c.add_argument("--height-mm", type=float, default=None, help="custom column height H")
+    c.add_argument("--seed", type=int, default=0)
+    c.add_argument("--rr-fric", type=float, default=DEFAULT_RR_FRIC,
+                   help="rolling resistance mu_r (PFC rrlinear)")
+    c.add_argument("--restitution", type=float, default=DEFAULT_RESTITUTION,
+                   help="normal restitution, sets the normal dashpot")
+    c.add_argument("--fric", type=float, default=None, help="friction (Table 1: 0.35)")
+    c.add_argument("--local-damping", type=float, default=0.0)
+    c.add_argument("--baffle-speed", type=float, default=None,
+                   help="lift baffle 1 at this speed [m/s] (default: instant removal)")
+    c.add_argument("--max-time", type=float, default=None, help="time cap [s]")
+    c.add_argument("--json", default=None, help="write the results as JSON")
+    c.add_argument("--plot", default="collapse.png", help="figure file ('' for none)")
+    c.add_argument("--quiet", action="store_true")
+    c.set_defaults(func=_collapse)
+    k = sub.add_parser("calibrate", help="sweep friction, rolling resistance and damping over "
+                       "cases 1-4 against the laboratory tests (Table 4)")
+    k.add_argument("--dim", type=int, default=2, choices=(2, 3))
+    k.add_argument("--scale", type=float, default=1.0)
+    k.add_argument("--seed", type=int, default=0)
+    k.add_argument("--fric", default="0.35", help="comma-separated values")
+    k.add_argument("--rr-fric", default="0.1,0.2,0.3,0.5")
+    k.add_argument("--restitution", default="0.2,0.4")
+    k.add_argument("--workers", type=int, default=None, help="parallel processes")
+    k.add_argument("--json", default=None)
+    k.set_defaults(func=_calibrate)
     b = sub.add_parser("bench", help="particle-steps per second, compile times, memory")
     b.add_argument("--n", type=int, default=10000, help="balls per pile")
     b.add_argument("--steps", type=int, default=300, help="steps per timed run")

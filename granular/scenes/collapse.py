@@ -15,6 +15,9 @@ from ..scene import Scene
 
 BOX_M = (1.5, 0.4, 1.0)
 
+#: Solid fraction of a settled, frictionless random packing (discs, spheres).
+DENSE = {2: 0.84, 3: 0.63}
+
 #: Table 1: mesoscale parameters.
 TABLE1 = dict(r_min=0.004, ratio=1.25, emod=1e6, kratio=1.0, fric=0.35, density=1600.0)
 
@@ -69,8 +72,8 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
                 progress=False):
     """A settled, dense, random column of balls filling [0, L] x [0, width] x [0, H].
 
-    Balls with radii uniform in [r_min, ratio r_min] are placed on a loose staggered
-    lattice up to about 1.6 H, poured frictionless (for a dense packing) into the column
+    Balls with radii uniform in [r_min, ratio r_min] are placed on a loose, jittered,
+    staggered lattice tall enough to settle above H, poured frictionless (for a dense packing) into the column
     between the left wall and baffle 1, settled with local damping, then every ball whose
     top is above H is removed and the rest settles again. Deterministic for a seed.
 
@@ -78,10 +81,17 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
     """
     rng = np.random.default_rng(seed)
     r_max = r_min * ratio
-    pitch = 2.0 * r_max * 1.02
+    r_mid = 0.5 * (r_min + r_max)
+    pitch = 2.0 * r_max * 1.15
     extent = [L] + ([width] if dim == 3 else [])
     per_axis = [max(int(e // pitch), 1) for e in extent]
-    fill_height = 1.6 * H
+    # Fill high enough that the settled packing still reaches H: the lattice is loose
+    # (solid fraction phi0), a settled random packing is about DENSE[dim].
+    ball = (math.pi * r_mid**2) if dim == 2 else (4.0 / 3.0 * math.pi * r_mid**3)
+    per_layer = np.prod(per_axis) - 0.5 * (np.prod(per_axis) - np.prod(
+        [max(p - 1, 1) for p in per_axis]))
+    phi0 = per_layer * ball / (np.prod(extent) * pitch)
+    fill_height = 1.15 * H * DENSE[dim] / phi0
     layers = []
     z = 0.5 * pitch
     k = 0
@@ -94,7 +104,7 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
         z += pitch
         k += 1
     pos = np.concatenate(layers)
-    pos[:, :-1] += rng.uniform(-0.01, 0.01, size=(len(pos), dim - 1)) * pitch
+    pos += rng.uniform(-0.06, 0.06, size=pos.shape) * pitch   # random, never touching
     radius = rng.uniform(r_min, r_max, size=len(pos))
     model = settle_model or LinearModel(emod=TABLE1["emod"], kratio=TABLE1["kratio"], fric=0.0)
     top = fill_height + 2 * pitch
@@ -113,7 +123,8 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
     keep = pos[:, -1] + radius <= H
     pos, radius = pos[keep], radius[keep]
     pos = settle(pos, radius, 0.3)
-    return pos, radius
+    keep = pos[:, -1] + radius <= H          # the relaxed top may have risen a hair
+    return pos[keep], radius[keep]
 
 
 def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,

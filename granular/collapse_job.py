@@ -1,0 +1,128 @@
+"""The ``granular collapse`` job: run a case, compare with the paper, save a Fig. 8 figure."""
+import json
+import math
+
+import numpy as np
+
+from .scenes.collapse import CASES, TABLE4, TABLE5, default_model, run_collapse
+
+#: The defaults of the main job, chosen by ``granular calibrate`` on cases 1-4 in 2D with
+#: Table 1's friction 0.35 (docs/results.md): rolling resistance mu_r and the normal
+#: restitution that sets the dashpot. The paper gives neither.
+DEFAULT_RR_FRIC = 0.5
+DEFAULT_RESTITUTION = 0.2
+
+
+def comparison_rows(result):
+    """(quantity, ours, PFC simulation, test) rows for the case of ``result``."""
+    case = result["case"]
+    custom = result.get("paper_particles") is None
+    paper_count = None if custom or result["dim"] != 3 else CASES[case][0]
+    rows = [("particles", result["particles"], paper_count, None)]
+    ours = (result["height_mm"], result["length_mm"], result["angle_deg"])
+    names = ("height after deposition [mm]", "length after deposition [mm]",
+             "inclination [deg]")
+    if case in TABLE4 and not custom:
+        for name, o, s, t in zip(names, ours, TABLE4[case]["sim"], TABLE4[case]["test"]):
+            rows.append((name, o, s, t))
+    else:
+        for name, o in zip(names, ours):
+            rows.append((name, o, None, None))
+    if "baffle2_height_mm" in result:
+        pfc = TABLE5.get(case, (None, None)) if not custom else (None, None)
+        rows.append(("height at baffle 2 [mm]", result["baffle2_height_mm"], pfc[0], None))
+        rows.append(("inclination at baffle 2 [deg]", result["baffle2_angle_deg"], pfc[1], None))
+    return rows
+
+
+def format_table(result):
+    lines = [f"{'':32s}{'granular':>9s}   {'PFC (paper)':>11s}   {'test (lab)':>10s}"
+             f"   {'ours - PFC':>10s}   {'ours - test':>11s}"]
+    for name, ours, pfc, test in comparison_rows(result):
+        d_pfc = "" if pfc is None or ours is None else f"{ours - pfc:+.1f}"
+        d_test = "" if test is None or ours is None else f"{ours - test:+.1f}"
+        o = f"{ours:9.1f}" if isinstance(ours, float) else f"{ours:9d}"
+        p = "-" if pfc is None else (f"{pfc:.1f}" if isinstance(pfc, float) else f"{pfc}")
+        t = "-" if test is None else f"{test:.1f}"
+        lines.append(f"{name:32s}{o}   {p:>11s}   {t:>10s}   {d_pfc:>10s}   {d_test:>11s}")
+    return "\n".join(lines)
+
+
+def save_figure(sim, result, path):
+    """A figure like the paper's Fig. 8: balls coloured by displacement, the initial
+    column outline, the measured surface profile and the fitted inclination line."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .viz import plot_balls
+    b = sim.balls
+    fig, ax = plt.subplots(figsize=(10, 4.2))
+    disp = result.get("displacement")
+    plot_balls(b.pos, b.radius, color=None if disp is None else 1e3 * disp, ax=ax,
+               cmap="jet", label="displacement [mm]")
+    L, H = result["L"], result["H"]
+    ax.plot([0, L, L], [H, H, 0], "k--", lw=1.2, label="initial column")
+    x, h = result["profile_x"], result["profile_h"]
+    front = result["length_m"]
+    keep = x <= front
+    ax.plot(x[keep], h[keep], color="magenta", lw=1.5, label="surface profile")
+    slope, intercept, x0, x1 = result["fit"]
+    if math.isfinite(slope):
+        xs = np.array([x0, x1])
+        ax.plot(xs, slope * xs + intercept, color="red", lw=2.0,
+                label=f"inclination {result['angle_deg']:.1f}°")
+    ax.axvline(front, color="grey", lw=1.0, ls=":", label=f"front {1e3 * front:.0f} mm")
+    if result.get("S") is not None:
+        ax.axvline(L + result["S"], color="k", lw=2.0)
+    ax.set_xlim(0, max(1.5, 1.1 * front) if front > 0.8 else 1.0)
+    ax.set_ylim(0, max(H, result["height_m"]) * 1.15)
+    ax.legend(loc="upper right", fontsize=8)
+    ax.set_title(f"case {result['case']} ({result['dim']}D, {result['particles']} balls): "
+                 f"height {result['height_mm']:.0f} mm, length {result['length_mm']:.0f} mm")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def json_record(result):
+    """The JSON record of a run (SI plus *_mm / *_deg figures; no arrays)."""
+    keys = ("case", "dim", "particles", "height_mm", "length_mm", "angle_deg",
+            "baffle2_height_mm", "baffle2_angle_deg", "sim_time_s", "steps", "wall_s",
+            "energy_residual", "end", "dt_s", "porosity", "L", "H", "S", "scale", "seed",
+            "com_drop_mm", "model", "local_damping")
+    out = {}
+    for k in keys:
+        if k in result:
+            v = result[k]
+            out[k] = v.item() if hasattr(v, "item") else v
+    return out
+
+
+def main(args):
+    model = default_model(rr_fric=args.rr_fric, restitution=args.restitution)
+    if args.fric is not None:
+        model.fric = float(args.fric)
+    sim, result = run_collapse(case=args.case, dim=args.dim, scale=args.scale,
+                               length=None if args.length_mm is None else args.length_mm / 1e3,
+                               height=None if args.height_mm is None else args.height_mm / 1e3,
+                               seed=args.seed, model=model, local_damping=args.local_damping,
+                               baffle_speed=args.baffle_speed, max_time=args.max_time,
+                               progress=not args.quiet)
+    print(f"granular collapse: case {result['case']}, {result['dim']}D, "
+          f"{result['particles']} balls (porosity {result['porosity']:.3f}), L = "
+          f"{1e3 * result['L']:.0f} mm, H = {1e3 * result['H']:.0f} mm"
+          + (f", S = {1e3 * result['S']:.0f} mm" if result.get("S") else ""))
+    print(f"  {model!r}, local damping {args.local_damping}")
+    print(f"  ended by {result['end']} at t = {result['sim_time_s']:.2f} s, {result['steps']} steps"
+          f" of dt = {result['dt_s']:.3g} s, wall {result['wall_s']:.1f} s, "
+          f"energy residual {result['energy_residual']:.2e}")
+    print(format_table(result))
+    if args.plot:
+        save_figure(sim, result, args.plot)
+        print(f"figure saved to {args.plot}")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(json_record(result), f, indent=2)
+        print(f"results written to {args.json}")
+    return 0

@@ -1,0 +1,116 @@
+"""The column collapse (§II-IV): scenes as specified, measurements, small runs of all cases.
+
+Full-size figures live in docs/results.md; here the balls are scaled up (fewer of them).
+"""
+import math
+
+import numpy as np
+import pytest
+
+from granular import measure
+from granular.scenes import collapse as C
+
+
+@pytest.mark.parametrize("case", [1, 4, 5])
+def test_scene_is_built_as_specified(case):
+    scale = 2.5
+    scene, info = C.column_scene(case=case, dim=2, scale=scale, seed=1)
+    L, H, S = info["L"], info["H"], info["S"]
+    assert (L, H, S) == C.CASES[case][1:]
+    r = scene.balls.radius
+    assert r.min() >= 0.004 * scale and r.max() <= 0.004 * scale * 1.25
+    top = scene.balls.pos[:, -1] + r
+    assert top.max() <= H + 1e-12                        # trimmed to the column height
+    assert top.max() > H - 4 * r.max()                   # and filled up to it
+    # between the left wall and baffle 1 (resting contacts overlap them a little)
+    assert (scene.balls.pos[:, 0] + r).max() <= L + 0.05 * r.max()
+    assert (scene.balls.pos[:, 0] - r).min() >= -0.05 * r.max()
+    box = scene.walls[0].facets.reshape(-1, 2)
+    assert np.allclose(box.max(axis=0), (1.5, 1.0)) and np.allclose(box.min(axis=0), 0)
+    assert np.allclose(scene.walls[1].facets[..., 0], L)
+    if S is not None:
+        assert np.allclose(scene.walls[2].facets[..., 0], L + S)
+    assert 0.1 < info["porosity"] < 0.3                  # a dense disc packing
+
+
+def test_3d_scene_has_the_box_width_and_a_dense_packing():
+    scene, info = C.column_scene(case=1, dim=3, scale=4.0, seed=0)
+    box = scene.walls[0].facets.reshape(-1, 3)
+    assert np.allclose(box.max(axis=0), C.BOX_M)
+    p, r = scene.balls.pos, scene.balls.radius
+    assert (p[:, 1] - r).min() >= -0.05 * r.max() and (p[:, 1] + r).max() <= 0.4 + 0.05 * r.max()
+    assert 0.3 < info["porosity"] < 0.52                 # loose: few, large balls
+
+
+def test_custom_aspect_ratio_moves_the_baffle():
+    scene, info = C.column_scene(case=1, dim=2, scale=3.0, length=0.3, height=0.15)
+    assert np.allclose(scene.walls[1].facets[..., 0], 0.3)
+    assert (scene.balls.pos[:, 1] + scene.balls.radius).max() <= 0.15 + 1e-12
+
+
+@pytest.mark.parametrize("case", [1, 2, 3, 4, 5, 6])
+def test_collapse_of_every_case_gives_sane_numbers(case):
+    model = C.default_model(rr_fric=0.3, restitution=0.4)
+    sim, r = C.run_collapse(case=case, dim=2, scale=2.5, model=model, max_time=2.5)
+    L, H = r["L"], r["H"]
+    assert r["length_m"] > L                             # it spread beyond the baffle
+    assert 0 < r["height_m"] <= H + 1e-9
+    assert 10.0 < r["angle_deg"] < 45.0
+    assert r["end"] in ("rest", "time cap")
+    assert abs(r["energy_residual"]) < 0.05
+    if r["S"] is not None:
+        assert 0 < r["baffle2_height_mm"] < 1e3 * H
+        assert 0 < r["baffle2_angle_deg"] < 60
+
+
+def test_same_seed_same_numbers():
+    model = C.default_model(rr_fric=0.3, restitution=0.4)
+    a = C.run_collapse(case=1, dim=2, scale=3.0, seed=7, model=model)[1]
+    b = C.run_collapse(case=1, dim=2, scale=3.0, seed=7, model=model)[1]
+    for k in ("height_mm", "length_mm", "angle_deg", "particles", "steps"):
+        assert a[k] == b[k]
+    c = C.run_collapse(case=1, dim=2, scale=3.0, seed=8, model=model)[1]
+    assert c["particles"] != a["particles"] or c["length_mm"] != a["length_mm"]
+
+
+def test_3d_collapse_small():
+    model = C.default_model(rr_fric=0.3, restitution=0.4)
+    sim, r = C.run_collapse(case=1, dim=3, scale=4.0, model=model, max_time=1.5)
+    assert r["length_m"] > r["L"] and 0 < r["height_m"] <= r["H"]
+    assert 10.0 < r["angle_deg"] < 45.0
+
+
+# ------------------------------------------------------------------ measurement definitions
+def triangle_pile(angle_deg, height=0.1, r=0.002, dim=2, extra=()):
+    """Balls filling a right triangle (vertical face at x = 0) of a given slope."""
+    slope = math.tan(math.radians(angle_deg))
+    pts = []
+    for x in np.arange(r, height / slope, 2 * r):
+        top = height - slope * x
+        for z in np.arange(r, top - r + 1e-12, 2 * r):
+            pts.append((x, z))
+    pos = np.array(pts + list(extra))
+    radius = np.full(len(pos), r)
+    return pos, radius
+
+
+@pytest.mark.parametrize("angle", [15.0, 25.0, 35.0])
+def test_inclination_of_a_known_slope(angle):
+    pos, radius = triangle_pile(angle)
+    x, h = measure.profile(pos, radius, 0.004, 1.5)
+    got, _ = measure.inclination(x, h)
+    assert got == pytest.approx(angle, abs=1.5)
+
+
+def test_front_ignores_lone_balls_and_a_rolling_monolayer():
+    pos, radius = triangle_pile(25.0)
+    toe = 0.1 / math.tan(math.radians(25.0))
+    lone = [(0.9, 0.002), (1.2, 0.002)]
+    monolayer = [(toe + 0.05 + 0.004 * k, 0.002) for k in range(40)]
+    pos2, radius2 = triangle_pile(25.0, extra=lone + monolayer)
+    mass = np.full(len(radius2), 1.0)
+    layer = measure.layer_mass_per_length(radius2, np.full(len(radius2), 1.0 / (math.pi * 0.002**2)), 2)
+    x, _ = measure.profile(pos2, radius2, 0.004, 1.5)
+    m = measure.mass_per_length(pos2, mass, 0.004, 1.5)
+    front = measure.deposit_front(x, m, layer)
+    assert front == pytest.approx(toe, abs=0.02)
