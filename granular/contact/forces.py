@@ -44,11 +44,14 @@ def twisted(shear, normal, w_1, w_2, dt):
 
 
 @inline
-def _spun(w, torque, inertia, i, h, dim, rotation):
-    """Angular velocity advanced by half a step with the current moment (for v_sync)."""
+def _synced(v, w, force, torque, mass, inertia, i, dt, dim, rotation):
+    """Ball i's velocity and spin advanced half a step with its current force and moment:
+    the estimate at the force's own time that books dashpot dissipation (``v_sync``)."""
+    h = 0.5 * dt
+    v_s = V.add(v, V.scale(V.load(force, i, dim), h / mass[i]))
     if not rotation:
-        return V.ZERO
-    return V.add(w, V.scale(V.load_angular(torque, i, dim), h / inertia[i]))
+        return v_s, V.ZERO
+    return v_s, V.add(w, V.scale(V.load_angular(torque, i, dim), h / inertia[i]))
 
 
 @functools.lru_cache(maxsize=None)
@@ -107,13 +110,11 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
                 v_rel = relative_velocity(v_i, w_i, v_j, w_j, normal, arm_i, arm_j)
                 v_sync = v_rel
                 if damped(law):
-                    h = 0.5 * dt
-                    v_sync = relative_velocity(
-                        V.add(v_i, V.scale(V.load(force_now, i, dim), h / mass[i])),
-                        _spun(w_i, torque_now, inertia, i, h, dim, rotation),
-                        V.add(v_j, V.scale(V.load(force_now, j, dim), h / mass[j])),
-                        _spun(w_j, torque_now, inertia, j, h, dim, rotation),
-                        normal, arm_i, arm_j)
+                    v_si, w_si = _synced(v_i, w_i, force_now, torque_now, mass, inertia, i,
+                                         dt, dim, rotation)
+                    v_sj, w_sj = _synced(v_j, w_j, force_now, torque_now, mass, inertia, j,
+                                         dt, dim, rotation)
+                    v_sync = relative_velocity(v_si, w_si, v_sj, w_sj, normal, arm_i, arm_j)
                 kn, ks = stiffness(radius[i], radius[j], law, dim)
                 m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
                 old = V.load(shear, p, dim) if friction else V.ZERO
@@ -226,11 +227,9 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False):
                 v_rel = relative_velocity(v, w, v_wall, V.ZERO, normal, arm, 0.0)
                 v_sync = v_rel
                 if damped(law):
-                    h = 0.5 * dt
-                    v_sync = relative_velocity(
-                        V.add(v, V.scale(V.load(force_now, i, dim), h / mass[i])),
-                        _spun(w, torque_now, inertia, i, h, dim, rotation),
-                        v_wall, V.ZERO, normal, arm, 0.0)
+                    v_s, w_s = _synced(v, w, force_now, torque_now, mass, inertia, i, dt, dim,
+                                       rotation)
+                    v_sync = relative_velocity(v_s, w_s, v_wall, V.ZERO, normal, arm, 0.0)
                 kn, ks = stiffness(r, -1.0, law, dim)
                 src = c
                 if history[c, flag] == 0.0:                  # contact moved across a seam

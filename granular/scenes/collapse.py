@@ -74,7 +74,7 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
 
     Balls with radii uniform in [r_min, ratio r_min] are placed on a loose, jittered,
     staggered lattice tall enough to settle above H, poured frictionless (for a dense packing) into the column
-    between the left wall and baffle 1, settled with local damping, then every ball whose
+    between the left wall and baffle 1, settled with local damping until at rest, then every ball whose
     top is above H is removed and the rest settles again. Deterministic for a seed.
 
     Returns ``(pos, radius)``.
@@ -110,16 +110,24 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
     top = fill_height + 2 * pitch
     box_hi = (L, top) if dim == 2 else (L, width, top)
 
+    damping = 0.3
+
     def settle(p, r, seconds):
+        """Settle until the fastest ball is below 1 % of the free-fall speed over one
+        radius (at least ``seconds``, at most three times that)."""
         scene = Scene(dim=dim)
         scene.add_balls(p, r, density=density)
         scene.add_wall(walls.box(np.zeros(dim), box_hi, name="column"))
-        sim = Simulation(scene, model, local_damping=0.7, max_initial_overlap=0.5)
+        sim = Simulation(scene, model, local_damping=damping, max_initial_overlap=0.5)
         sim.run(time=seconds, progress=progress)
+        v_rest = 0.01 * math.sqrt(2.0 * 9.81 * r_min)
+        while sim.time < 3.0 * seconds and np.abs(sim.balls.vel).max() > v_rest:
+            sim.run(time=0.05)
         return sim.balls.pos.copy()
 
-    fall = math.sqrt(2.0 * fill_height / 9.81)
-    pos = settle(pos, radius, 2.0 * fall + 0.2)
+    # Local damping slows free fall to g (1 - alpha): the fall takes that much longer.
+    fall = math.sqrt(2.0 * fill_height / (9.81 * (1.0 - damping)))
+    pos = settle(pos, radius, 1.5 * fall + 0.2)
     keep = pos[:, -1] + radius <= H
     pos, radius = pos[keep], radius[keep]
     pos = settle(pos, radius, 0.3)
@@ -191,6 +199,8 @@ def measure_deposit(sim, info, bin_width=None, front_layers=1.5):
     S = info.get("S")
     if S is not None:
         x2 = info["L"] + S
+        out["length_m"] = front = min(front, x2)         # baffle 2 stops the flow
+        out["length_mm"] = 1e3 * front
         near = (x < x2) & (x >= x2 - 2.0 * bin_width)
         out["baffle2_height_mm"] = 1e3 * float(h[near].mean()) if near.any() else 0.0
         a2, line2 = measure.inclination(x, np.where(x < x2, h, 0.0), x_end=x2)
