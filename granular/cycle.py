@@ -9,6 +9,8 @@ history, the energy ledger, checks that stop a run before it stops meaning anyth
 import contextlib
 import math
 import numbers
+import signal
+import threading
 import warnings
 
 import numba
@@ -190,7 +192,8 @@ class Simulation:
         """Run cycles: ``steps`` of them, or enough to advance by ``time`` [s].
 
         ``callback(sim)`` is called every ``every`` cycles (return True to stop early).
-        ``progress=True`` shows a tqdm bar. Returns the number of cycles run.
+        ``progress=True`` shows a tqdm bar. Returns the number of cycles run. Ctrl-C stops
+        the run after the current cycle (KeyboardInterrupt, state kept consistent).
         """
         if (steps is None) == (time is None):
             raise InputError("run: give exactly one of steps= or time= [s].")
@@ -214,6 +217,7 @@ class Simulation:
         done = 0
         restore = numba.get_num_threads()
         numba.set_num_threads(self.threads)
+        interrupt = _DeferredInterrupt()
         try:
             while done < steps:
                 self.cycle()
@@ -222,7 +226,11 @@ class Simulation:
                     bar.update(100)
                 if callback is not None and done % every == 0 and callback(self):
                     break
+                if interrupt.requested:
+                    raise KeyboardInterrupt(f"stopped after a complete cycle at t = "
+                                            f"{self.time:.6g} s; the state is consistent")
         finally:
+            interrupt.restore()
             numba.set_num_threads(restore)
             if bar is not None:
                 bar.update(done % 100)
@@ -608,6 +616,28 @@ class Simulation:
     def __repr__(self):
         return (f"Simulation(dim={self.dim}, balls={len(self.balls)}, t={self.time:.6g} s, "
                 f"dt={self.dt:.3g} s, steps={self.steps})")
+
+
+class _DeferredInterrupt:
+    """Ctrl-C during a run takes effect between cycles, never inside one, so an
+    interrupted simulation keeps a consistent state (positions, velocities and forces of
+    one instant) and can be measured, saved or continued."""
+
+    def __init__(self):
+        self.requested = False
+        self._old = None
+        if threading.current_thread() is threading.main_thread():
+            self._old = signal.signal(signal.SIGINT, self._handle)
+
+    def _handle(self, signum, frame):
+        if self.requested:                       # a second Ctrl-C: stop at once
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def restore(self):
+        if self._old is not None:
+            signal.signal(signal.SIGINT, self._old)
+            self._old = None
 
 
 def _kept_pairs(row_start, other, keep):

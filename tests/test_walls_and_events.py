@@ -136,3 +136,24 @@ def test_progress_bar_and_callbacks(dim, capsys):
     assert done == 250 and seen == [50, 100, 150, 200, 250]
     assert "250" in capsys.readouterr().err
     assert sim.run(steps=100, callback=lambda s: s.steps >= sim.steps) == 1  # stop early
+
+
+def test_interrupt_stops_between_cycles(dim):
+    """SIGINT during a run ends it after a complete cycle: state of one instant kept."""
+    import os
+    import signal
+    scene = gr.Scene(dim=dim)
+    scene.add_balls(row_of_balls(dim, n=3) + 0.02, R, density=RHO)
+    scene.add_wall(gr.walls.box(np.zeros(dim), np.full(dim, 0.2)))
+    sim = gr.Simulation(scene, gr.LinearModel(kn=5e4, fric=0.3, dp_nratio=0.3))
+
+    def poke(s):
+        if s.steps == 40:
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        sim.run(steps=1000, callback=poke)
+    assert sim.steps == 40
+    e = sim.energy()
+    assert abs(e["residual_relative"]) < 1e-2
+    assert sim.run(steps=10) == 10                       # it can be continued

@@ -5,6 +5,7 @@ left wall, length L and height H; baffle 1 at x = L holds it until it is withdra
 Double-baffle cases keep baffle 2 at x = L + S. 2D scenes are the x-z section (discs).
 """
 import math
+import warnings
 
 import numpy as np
 
@@ -118,7 +119,9 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
         scene = Scene(dim=dim)
         scene.add_balls(p, r, density=density)
         scene.add_wall(walls.box(np.zeros(dim), box_hi, name="column"))
-        sim = Simulation(scene, model, local_damping=damping, max_initial_overlap=0.5)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")          # a settled pile's own overlaps
+            sim = Simulation(scene, model, local_damping=damping, max_initial_overlap=0.5)
         sim.run(time=seconds, progress=progress)
         v_rest = 0.01 * math.sqrt(2.0 * 9.81 * r_min)
         while sim.time < 3.0 * seconds and np.abs(sim.balls.vel).max() > v_rest:
@@ -238,7 +241,9 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
         baffle.velocity_function = walls.lift(baffle_speed, dim)
     model = model or default_model()
     t0 = _time.perf_counter()
-    sim = Simulation(scene, model, local_damping=local_damping, max_initial_overlap=0.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")              # the settled column's own overlaps
+        sim = Simulation(scene, model, local_damping=local_damping, max_initial_overlap=0.5)
     pos0 = sim.balls.pos.copy()
     if not baffle_speed:
         sim.remove_wall(1)                                   # instant withdrawal
