@@ -57,7 +57,8 @@ def save_figure(sim, result, path):
 
     from .viz import plot_balls
     b = sim.balls
-    fig, ax = plt.subplots(figsize=(10, 4.2))
+    fig, (ax, ax_e) = plt.subplots(1, 2, figsize=(14, 4.2),
+                                   gridspec_kw=dict(width_ratios=[2.6, 1]))
     disp = result.get("displacement")
     plot_balls(b.pos, b.radius, color=None if disp is None else 1e3 * disp, ax=ax,
                cmap="jet", label="displacement [mm]")
@@ -80,6 +81,18 @@ def save_figure(sim, result, path):
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"case {result['case']} ({result['dim']}D, {result['particles']} balls): "
                  f"height {result['height_mm']:.0f} mm, length {result['length_mm']:.0f} mm")
+    hist = np.array(result.get("energy_history") or [[0.0] * 10])
+    if len(hist) > 1:
+        t = hist[:, 0]
+        ax_e.plot(t, hist[:, 3] - hist[0, 3], label="gravity (change)")
+        ax_e.plot(t, hist[:, 1] + hist[:, 2], label="kinetic + rotational")
+        ax_e.plot(t, hist[:, 5], label="friction + rolling loss")
+        ax_e.plot(t, hist[:, 6], label="dashpot loss")
+        ax_e.plot(t, hist[:, 9], "k:", label="balance residual")
+        ax_e.set_xlabel("t [s]")
+        ax_e.set_ylabel("energy [J]")
+        ax_e.legend(fontsize=7)
+        ax_e.set_title("energy ledger")
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -90,7 +103,7 @@ def json_record(result):
     keys = ("case", "dim", "particles", "height_mm", "length_mm", "angle_deg",
             "baffle2_height_mm", "baffle2_angle_deg", "sim_time_s", "steps", "wall_s",
             "energy_residual", "end", "dt_s", "porosity", "L", "H", "S", "scale", "seed",
-            "com_drop_mm", "model", "local_damping")
+            "com_drop_mm", "model", "local_damping", "energy_history")
     out = {}
     for k in keys:
         if k in result:

@@ -253,6 +253,7 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
     if max_time is None:
         max_time = 1.0 + 3.0 * math.sqrt(2.0 * info["H"] / 9.81)
     reason = "time cap"
+    history = [_energy_row(sim)]
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -261,6 +262,7 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
         while sim.time < max_time - 1e-12:
             before = sim.time
             sim.run(time=min(check_every, max_time - sim.time))
+            history.append(_energy_row(sim))
             if bar is not None:
                 bar.update(round(sim.time - before, 4))
             if sim.time > 0.3 and deposit_at_rest(sim, info, rest_energy):
@@ -283,5 +285,16 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
                        com_drop_mm=1e3 * float(com0[-1] - com[-1]) if com0 is not None else None,
                        displacement=np.linalg.norm(sim.balls.pos - pos0, axis=1)
                        if len(pos0) == len(sim.balls) else None,
-                       model=repr(model), local_damping=local_damping))
+                       model=repr(model), local_damping=local_damping,
+                       energy_history=history))
     return sim, result
+
+
+#: Columns of ``result['energy_history']`` rows [s, J ...].
+ENERGY_HISTORY = ("time", "kinetic", "rotational", "gravity", "strain", "friction_loss",
+                  "dashpot_loss", "damping_loss", "wall_work", "residual")
+
+
+def _energy_row(sim):
+    e = sim.energy()
+    return [sim.time] + [float(e[k]) for k in ENERGY_HISTORY[1:]]
