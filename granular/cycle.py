@@ -183,8 +183,8 @@ class Simulation:
         """One explicit cycle of Fig. 1 (velocity-Verlet form of PFC's centred differences)."""
         self._law_of_motion(first_half=True)   # Eqs. (11)-(14): v(t+dt/2), x(t+dt)
         self._advance_time()                   # t <- t + dt; walls move, events fire
-        self._detect_contacts()                # Eqs. (1)-(3) at x(t+dt)
-        self._contact_forces()                 # Eqs. (4)-(10): F(t+dt)
+        self._detect_contacts()                # broad phase: candidate pairs, when needed
+        self._contact_forces()                 # Eqs. (1)-(10) at x(t+dt): F(t+dt)
         self._law_of_motion(first_half=False)  # Eqs. (11)-(14): v(t+dt)
         self._check_overlap()                  # refuse with the completed step kept
 
