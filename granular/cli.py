@@ -63,6 +63,8 @@ def main(argv=None):
     c.add_argument("--baffle-speed", type=float, default=None,
                    help="lift baffle 1 at this speed [m/s] (default: instant removal)")
     c.add_argument("--max-time", type=float, default=None, help="time cap [s]")
+    c.add_argument("--threads", type=int, default=None,
+                   help="threads for the kernels (default: 1 below 4000 balls, else all)")
     c.add_argument("--json", default=None, help="write the results as JSON")
     c.add_argument("--plot", default="collapse.png", help="figure file ('' for none)")
     c.add_argument("--quiet", action="store_true")

@@ -121,7 +121,7 @@ def main(args):
                                height=None if args.height_mm is None else args.height_mm / 1e3,
                                seed=args.seed, model=model, local_damping=args.local_damping,
                                baffle_speed=args.baffle_speed, max_time=args.max_time,
-                               progress=not args.quiet)
+                               progress=not args.quiet, threads=args.threads)
     print(f"granular collapse: case {result['case']}, {result['dim']}D, "
           f"{result['particles']} balls (porosity {result['porosity']:.3f}), L = "
           f"{1e3 * result['L']:.0f} mm, H = {1e3 * result['H']:.0f} mm"

@@ -70,7 +70,7 @@ def column_walls(dim, L, S=None, box=BOX_M):
 
 def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
                 density=TABLE1["density"], seed=0, width=BOX_M[1], settle_model=None,
-                progress=False):
+                progress=False, threads=None):
     """A settled, dense, random column of balls filling [0, L] x [0, width] x [0, H].
 
     Balls with radii uniform in [r_min, ratio r_min] are placed on a loose, jittered,
@@ -121,7 +121,8 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
         scene.add_wall(walls.box(np.zeros(dim), box_hi, name="column"))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")          # a settled pile's own overlaps
-            sim = Simulation(scene, model, local_damping=damping, max_initial_overlap=0.5)
+            sim = Simulation(scene, model, local_damping=damping, max_initial_overlap=0.5,
+                             threads=threads)
         sim.run(time=seconds, progress=progress)
         v_rest = 0.01 * math.sqrt(2.0 * 9.81 * r_min)
         while sim.time < 3.0 * seconds and np.abs(sim.balls.vel).max() > v_rest:
@@ -139,7 +140,7 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
 
 
 def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,
-                 rotation=True, progress=False):
+                 rotation=True, progress=False, threads=None):
     """The scene of a case: box, baffles and a settled column (baffle 1 still in place).
 
     ``scale`` multiplies the ball radii (``scale > 1``: fewer, larger balls).
@@ -147,7 +148,8 @@ def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,
     """
     L, H, S = case_geometry(case, length, height)
     r_min = TABLE1["r_min"] * scale
-    pos, radius = pack_column(dim, L, H, r_min=r_min, seed=seed, progress=progress)
+    pos, radius = pack_column(dim, L, H, r_min=r_min, seed=seed, progress=progress,
+                              threads=threads)
     scene = Scene(dim=dim, rotation=rotation)
     scene.add_balls(pos, radius, density=TABLE1["density"])
     for w in column_walls(dim, L, S):
@@ -228,14 +230,15 @@ def deposit_at_rest(sim, info, rest_energy=0.01, front_layers=1.5):
 
 def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, model=None,
                  local_damping=0.0, baffle_speed=None, max_time=None, check_every=0.05,
-                 rest_energy=0.01, progress=False, rotation=True):
+                 rest_energy=0.01, progress=False, rotation=True, threads=None):
     """Build a case, withdraw baffle 1, run until the deposit rests; measure it.
 
     Returns ``(sim, result)``; ``result`` holds the measurements, the end reason
     (``'rest'``, ``'time cap'`` or ``'interrupted'``) and run statistics.
     """
     import time as _time
-    scene, info = column_scene(case, dim, scale, length, height, seed, rotation=rotation)
+    scene, info = column_scene(case, dim, scale, length, height, seed, rotation=rotation,
+                               threads=threads)
     if baffle_speed:
         baffle = scene.walls[1]
         baffle.velocity_function = walls.lift(baffle_speed, dim)
@@ -243,7 +246,8 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
     t0 = _time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")              # the settled column's own overlaps
-        sim = Simulation(scene, model, local_damping=local_damping, max_initial_overlap=0.5)
+        sim = Simulation(scene, model, local_damping=local_damping, max_initial_overlap=0.5,
+                         threads=threads)
     pos0 = sim.balls.pos.copy()
     if not baffle_speed:
         sim.remove_wall(1)                                   # instant withdrawal
