@@ -4,13 +4,11 @@ import math
 
 import numpy as np
 
-from .scenes.collapse import CASES, TABLE4, TABLE5, default_model, run_collapse
+from .scenes.collapse import CALIBRATED, CASES, TABLE4, TABLE5, default_model, run_collapse
 
-#: The defaults of the main job, chosen by ``granular calibrate`` on cases 1-4 in 2D with
-#: Table 1's friction 0.35 (docs/results.md): rolling resistance mu_r and the normal
-#: restitution that sets the dashpot. The paper gives neither.
-DEFAULT_RR_FRIC = 0.5
-DEFAULT_RESTITUTION = 0.2
+#: The main job's defaults (see :data:`granular.scenes.collapse.CALIBRATED`).
+DEFAULT_RR_FRIC = CALIBRATED["rr_fric"]
+DEFAULT_RESTITUTION = CALIBRATED["restitution"]
 
 
 def comparison_rows(result):
@@ -51,17 +49,15 @@ def format_table(result):
 def save_figure(sim, result, path):
     """A figure like the paper's Fig. 8: balls coloured by displacement, the initial
     column outline, the measured surface profile and the fitted inclination line."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure     # no pyplot: leaves the user's backend alone
 
     from .viz import plot_balls
     b = sim.balls
-    fig, (ax, ax_e) = plt.subplots(1, 2, figsize=(14, 4.2),
-                                   gridspec_kw=dict(width_ratios=[2.6, 1]))
+    fig = Figure(figsize=(14, 4.2))
+    ax, ax_e = fig.subplots(1, 2, gridspec_kw=dict(width_ratios=[2.6, 1]))
     disp = result.get("displacement")
     plot_balls(b.pos, b.radius, color=None if disp is None else 1e3 * disp, ax=ax,
-               cmap="jet", label="displacement [mm]")
+               cmap="jet", label="displacement [mm]", ylabel="z [m]")
     L, H = result["L"], result["H"]
     ax.plot([0, L, L], [H, H, 0], "k--", lw=1.2, label="initial column")
     x, h = result["profile_x"], result["profile_h"]
@@ -95,7 +91,6 @@ def save_figure(sim, result, path):
         ax_e.set_title("energy ledger")
     fig.tight_layout()
     fig.savefig(path, dpi=130)
-    plt.close(fig)
 
 
 def json_record(result):

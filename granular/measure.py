@@ -8,9 +8,9 @@ Definitions (each a parameter, documented so results can be compared):
 * **surface profile** h(x): in bins of width ``bin_width`` along x, the highest ball top
   (z + R) in each bin (3D: in each (x, y) cell, then averaged over y);
 * **pile height**: the largest value of the profile;
-* **deposit front**: scanning from the left wall, the first bin where the deposit's mass
-  per unit length, smoothed over ``smooth`` bins, falls below ``front_layers`` packed
-  layers of balls and stays below. A packed layer is a row of touching mean-size balls
+* **deposit front**: the end of the first unbroken run of bins, starting at the left
+  wall, whose mass per unit length (smoothed over ``smooth`` bins) is at least
+  ``front_layers`` packed layers of balls; deposit beyond a gap does not count. A packed layer is a row of touching mean-size balls
   (2D) or a square mat of them across the box width (3D). With ``front_layers = 1.5`` a
   monolayer of balls rolling away and lone balls are not deposit;
 * **inclination**: the angle of a least-squares line through the profile where it lies

@@ -162,6 +162,11 @@ def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,
     return scene, info
 
 
+#: Rolling resistance and normal restitution chosen by ``granular calibrate`` on cases
+#: 1-4 in 2D with Table 1's friction (docs/results.md); the paper gives neither.
+CALIBRATED = dict(rr_fric=0.5, restitution=0.2)
+
+
 def default_model(rr_fric=0.0, restitution=None, dp_nratio=None):
     """Table 1's linear model, with optional rolling resistance and normal dashpot.
 
@@ -233,6 +238,9 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
                  rest_energy=0.01, progress=False, rotation=True, threads=None):
     """Build a case, withdraw baffle 1, run until the deposit rests; measure it.
 
+    ``model`` defaults to Table 1 with the :data:`CALIBRATED` rolling resistance and
+    restitution (the main job's model).
+
     Returns ``(sim, result)``; ``result`` holds the measurements, the end reason
     (``'rest'``, ``'time cap'`` or ``'interrupted'``) and run statistics.
     """
@@ -242,7 +250,7 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
     if baffle_speed:
         baffle = scene.walls[1]
         baffle.velocity_function = walls.lift(baffle_speed, dim)
-    model = model or default_model()
+    model = model or default_model(**CALIBRATED)
     t0 = _time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")              # the settled column's own overlaps

@@ -3,7 +3,7 @@ import numpy as np
 
 
 def plot_balls(pos, radius, color=None, ax=None, cmap="viridis", walls=(), label=None,
-               colorbar=True):
+               colorbar=True, ylabel=None):
     """Draw balls as circles on a matplotlib axis; returns the axis.
 
     Parameters
@@ -13,14 +13,16 @@ def plot_balls(pos, radius, color=None, ax=None, cmap="viridis", walls=(), label
     color : (n,) array, optional
         Values mapped through ``cmap`` (e.g. displacement).
     walls : sequence of (k, dim, dim) facet arrays, drawn as lines (2D) or outlines.
+    ylabel : str, optional
+        Vertical axis label (default "y [m]" in 2D, "z [m]" in 3D).
     """
-    import matplotlib.pyplot as plt
     from matplotlib.collections import PatchCollection
     from matplotlib.patches import Circle
 
     pos = np.asarray(pos)
     xy = pos[:, [0, -1]]
     if ax is None:
+        import matplotlib.pyplot as plt
         _, ax = plt.subplots(figsize=(8, 5))
     patches = [Circle((x, y), r) for (x, y), r in zip(xy, radius)]
     coll = PatchCollection(patches, cmap=cmap, linewidths=0)
@@ -43,5 +45,5 @@ def plot_balls(pos, radius, color=None, ax=None, cmap="viridis", walls=(), label
     ax.set_ylim(lo[1] - pad, hi[1] + pad)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
-    ax.set_ylabel("z [m]" if pos.shape[1] == 3 else "y [m]")
+    ax.set_ylabel(ylabel or ("z [m]" if pos.shape[1] == 3 else "y [m]"))
     return ax
