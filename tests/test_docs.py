@@ -15,6 +15,7 @@ import pathlib
 import re
 import shutil
 import subprocess
+import warnings
 import sys
 import urllib.parse
 
@@ -22,7 +23,7 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CHROMIUM = "/usr/bin/chromium"
-BUILD_TIMEOUT = 600    # [s]; about 35 s on two cores
+BUILD_TIMEOUT = 300    # [s]; about 35-80 s on two cores
 BROWSER_TIMEOUT = 60   # [s] per page
 
 #: (page, what it must show) for the browser checks.
@@ -38,9 +39,16 @@ def site(tmp_path_factory):
     out = tmp_path_factory.mktemp("site")
     env = dict(os.environ, NO_MKDOCS_2_WARNING="1", GRANULAR_LESSON_FAST="1",
                MPLBACKEND="Agg")
-    proc = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(out)],
-                          cwd=ROOT, env=env, capture_output=True, text=True,
-                          timeout=BUILD_TIMEOUT)
+    cmd = [sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(out)]
+    try:
+        proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True,
+                              timeout=BUILD_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        # Seen once in a CI run: a notebook kernel that never answered (the same build
+        # takes about a minute). A second hang fails the test.
+        warnings.warn("mkdocs build timed out once; building again")
+        proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True,
+                              timeout=BUILD_TIMEOUT)
     if proc.returncode != 0:
         pytest.fail(f"mkdocs build --strict failed ({proc.returncode}):\n"
                     f"{proc.stdout[-3000:]}\n{proc.stderr[-6000:]}")
