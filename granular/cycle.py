@@ -32,6 +32,7 @@ WARN_INITIAL_OVERLAP = 0.05
 #: Below this many balls the kernels run on one thread by default.
 PARALLEL_MIN_BALLS = 4000
 
+#: The keys of :meth:`Simulation.energy`.
 ENERGY_KEYS = ("kinetic", "rotational", "gravity", "strain", "friction_loss",
                "dashpot_loss", "damping_loss", "wall_work", "fixity_work", "removed",
                "residual", "residual_relative")

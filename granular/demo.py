@@ -22,20 +22,18 @@ def pour_demo(dim=2, n=800, seed=0, figure="demo.png", sim_time=1.0, progress=Fa
                   sim_time_s=sim.time, wall_s=wall, energy=e,
                   particle_steps_per_s=len(sim.balls) * sim.steps / wall)
     if figure:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.figure import Figure     # no pyplot: leaves the user's backend alone
 
         from .viz import plot_balls
         disp = np.linalg.norm(sim.balls.pos - pos0, axis=1)
-        fig, ax = plt.subplots(figsize=(7, 5))
+        fig = Figure(figsize=(7, 5))
+        ax = fig.subplots()
         plot_balls(sim.balls.pos, sim.balls.radius, color=disp * 1e3, ax=ax,
                    walls=[sim.facets], label="displacement [mm]")
         ax.set_title(f"{len(sim.balls)} {'discs' if dim == 2 else 'spheres'} poured into a "
                      f"box, t = {sim.time:.2f} s")
         fig.tight_layout()
         fig.savefig(figure, dpi=120)
-        plt.close(fig)
     return sim, report
 
 

@@ -157,3 +157,11 @@ def test_interrupt_stops_between_cycles(dim):
     e = sim.energy()
     assert abs(e["residual_relative"]) < 1e-2
     assert sim.run(steps=10) == 10                       # it can be continued
+
+
+def test_energy_has_every_channel(dim):
+    from granular.cycle import ENERGY_KEYS
+    scene = gr.Scene(dim=dim)
+    scene.add_balls(row_of_balls(dim, n=1) + 0.02, R, density=RHO)
+    sim = gr.Simulation(scene, gr.LinearModel(kn=5e4))
+    assert tuple(sim.energy()) == ENERGY_KEYS
