@@ -124,8 +124,9 @@ def main(args):
         state = sum(getattr(sim.balls, k).nbytes for k in ("pos", "vel", "angular", "radius",
                                                             "density", "mass", "inertia",
                                                             "force", "torque_angular"))
-        arrays = state + sum(a.nbytes for a in (sim._pair_force, sim._shear, sim._torque_i,
-                                                sim._torque_j, *sim._pairs))
+        arrays = state + sum(a.nbytes for a in (sim._pair_force, sim._shear, sim._roll,
+                                                sim._torque_j, sim._own_force,
+                                                sim._own_torque, *sim._pairs))
         print(f"  memory: {arrays / len(sim.balls):.0f} bytes/ball in state and pair arrays, "
               f"peak {peak / len(sim.balls):.0f} bytes/ball allocated during a rebuild")
         if not args.skip_features:

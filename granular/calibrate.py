@@ -2,15 +2,15 @@
 
 Like the source study (§III), the mesoscale parameters are tuned so that the deposit's
 height, length and inclination match the laboratory tests of the four single-baffle
-columns. Each point of the grid runs the four cases (in parallel worker processes); its
-error is the mean relative difference to the test values over the 12 numbers.
+columns. Each point of the grid runs the four cases, all in parallel on Dask
+(:mod:`granular.sweep`: a LocalCluster, a scheduler address, or serially); its error is
+the mean relative difference to the test values over the 12 numbers.
 """
-import concurrent.futures
 import itertools
 import json
-import os
 
 from .scenes.collapse import TABLE4, default_model, run_collapse
+from .sweep import run_sweep
 
 
 def _one(job):
@@ -31,15 +31,15 @@ def point_error(results):
 
 
 def sweep(frics, rr_frics, restitutions, dim=2, scale=1.0, seed=0, cases=(1, 2, 3, 4),
-          workers=None):
-    """Run the grid; returns a list of dicts (parameters, per-case results, error)."""
+          workers=None, scheduler=None):
+    """Run the grid; returns a list of dicts (parameters, per-case results, error).
+
+    ``scheduler``: None (a Dask LocalCluster of ``workers`` processes), ``"serial"``, or
+    a Dask scheduler address (see :func:`granular.sweep.run_sweep`).
+    """
     points = list(itertools.product(frics, rr_frics, restitutions))
     jobs = [(c, dim, scale, seed, f, r, e) for (f, r, e) in points for c in cases]
-    workers = workers or min(os.cpu_count() or 1, len(jobs))
-    done = {}
-    with concurrent.futures.ProcessPoolExecutor(max_workers=workers) as pool:
-        for job, res in pool.map(_one, jobs):
-            done[job] = res
+    done = dict(run_sweep(_one, jobs, scheduler=scheduler, workers=workers))
     out = []
     for f, r, e in points:
         per_case = {c: done[(c, dim, scale, seed, f, r, e)] for c in cases}
@@ -56,7 +56,8 @@ def _floats(text):
 
 def main(args):
     points = sweep(_floats(args.fric), _floats(args.rr_fric), _floats(args.restitution),
-                   dim=args.dim, scale=args.scale, seed=args.seed, workers=args.workers)
+                   dim=args.dim, scale=args.scale, seed=args.seed, workers=args.workers,
+                   scheduler=args.scheduler)
     print(f"granular calibrate: {len(points)} points x cases 1-4, {args.dim}D, scale "
           f"{args.scale}; error = mean |ours - test| / test over H, L, angle")
     print(f"{'fric':>5s} {'rr_fric':>7s} {'e':>5s} {'error':>7s}   " + "   ".join(

@@ -1,4 +1,5 @@
-"""The ``granular`` command: ``collapse`` (the main job), ``demo``, ``calibrate``, ``bench``."""
+"""The ``granular`` command: ``collapse`` (the main job), ``demo``, ``calibrate``, ``bench``,
+``export``."""
 import argparse
 import sys
 
@@ -29,8 +30,32 @@ def _calibrate(args):
 
 
 def _bench(args):
+    if args.vs_liggghts:
+        from .bench_liggghts import main as vs_main
+        return vs_main(args)
+    if args.accuracy:
+        from .bench_accuracy import main as accuracy_main
+        return accuracy_main(args)
     from .bench import main as bench_main
     return bench_main(args)
+
+
+def _export(args):
+    from .liggghts import collapse_deck
+    deck, scene, info = collapse_deck(args.liggghts, case=args.case, scale=args.scale,
+                                      seed=args.seed, steps=args.steps, time=args.time,
+                                      dump_every=args.dump_every,
+                                      baffle_speed=args.baffle_speed)
+    print(f"granular export: case {args.case}, {len(scene.balls)} spheres, "
+          f"{len(scene.walls)} walls -> {deck}")
+    print(f"  run it: cd {args.liggghts} && liggghts -in {deck.rsplit('/', 1)[-1]}   "
+          "(or mpirun -np P liggghts -in ...)")
+    print("  read it back: granular.liggghts.read_dump(...) and scene_from_frame(...)")
+    return 0
+
+
+def _ints(text):
+    return [int(x) for x in str(text).split(",")]
 
 
 def main(argv=None):
@@ -77,7 +102,11 @@ def main(argv=None):
     k.add_argument("--fric", default="0.35", help="comma-separated values")
     k.add_argument("--rr-fric", default="0.1,0.2,0.3,0.5")
     k.add_argument("--restitution", default="0.2,0.4")
-    k.add_argument("--workers", type=int, default=None, help="parallel processes")
+    k.add_argument("--workers", type=int, default=None,
+                   help="worker processes of the local Dask cluster (default: one per core)")
+    k.add_argument("--scheduler", default=None,
+                   help="a Dask scheduler address (tcp://host:8786) to run on a cluster, or "
+                   "'serial' to run here one job after another")
     k.add_argument("--json", default=None)
     k.set_defaults(func=_calibrate)
     b = sub.add_parser("bench", help="particle-steps per second, compile times, memory")
@@ -88,7 +117,31 @@ def main(argv=None):
     b.add_argument("--threads", default="1,2")
     b.add_argument("--skip-compile", action="store_true", help="skip the cold-compile timing")
     b.add_argument("--skip-features", action="store_true", help="skip the specialisation table")
+    b.add_argument("--vs-liggghts", action="store_true",
+                   help="the settled 3D case-1 column in granular and LIGGGHTS, same steps")
+    b.add_argument("--accuracy", action="store_true",
+                   help="speed against error: timestep, skin and damping sweeps")
+    b.add_argument("--case", type=int, default=1, choices=range(1, 7),
+                   help="--vs-liggghts: the column")
+    b.add_argument("--scale", type=float, default=1.0, help="--vs-liggghts: radii factor")
+    b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--full", action="store_true",
+                   help="--vs-liggghts: also run the whole collapse in both and compare")
+    b.add_argument("--seeds", type=_ints, default=[0, 1],
+                   help="--vs-liggghts --full: packing seeds (their scatter)")
     b.set_defaults(func=_bench)
+    x = sub.add_parser("export", help="write a case's 3D scene as a LIGGGHTS 3.8 deck")
+    x.add_argument("--liggghts", required=True, metavar="DIR", help="folder for the deck")
+    x.add_argument("--case", type=int, default=1, choices=range(1, 7))
+    x.add_argument("--scale", type=float, default=1.0)
+    x.add_argument("--seed", type=int, default=0)
+    x.add_argument("--steps", type=int, default=None, help="steps to run (default: the "
+                   "collapse's time cap)")
+    x.add_argument("--time", type=float, default=None, help="simulated time [s]")
+    x.add_argument("--dump-every", type=int, default=None, help="steps between dumps")
+    x.add_argument("--baffle-speed", type=float, default=None,
+                   help="lift baffle 1 at this speed [m/s] (default: instant withdrawal)")
+    x.set_defaults(func=_export)
     args = parser.parse_args(argv)
     return args.func(args)
 

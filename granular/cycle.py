@@ -317,7 +317,7 @@ class Simulation:
         strain, slip, dash, worst = self._ball_ball(
             b.pos, b.vel, b.angular, b.radius, b.mass, b.inertia, b.force, b.torque_angular,
             row_start, pair_j, self._shear, self._roll,
-            self.law, dt, self._pair_force, self._torque_i, self._torque_j)
+            self.law, dt, self._pair_force, self._torque_j, self._own_force, self._own_torque)
         power = 0.0
         if self.n_facets:
             wall_start, wall_facet = self._facet_rows
@@ -366,8 +366,9 @@ class Simulation:
         dim, ang = self.dim, _vec.angular_dim(self.dim)
         self._pair_force = np.zeros((n_pairs, dim))
         rot_rows = n_pairs if self.rotation else 0
-        self._torque_i = np.zeros((rot_rows, ang))
         self._torque_j = np.zeros((rot_rows, ang))
+        self._own_force = np.zeros((len(b), dim))
+        self._own_torque = np.zeros((len(b) if self.rotation else 0, ang))
         self._shear = np.zeros((n_pairs if self.friction else 0, dim))
         if self.friction and old_pairs is not None:
             neighbors.carry_history(old_pairs[0], old_pairs[1], old_shear,
@@ -399,10 +400,10 @@ class Simulation:
 
     def _gather_args(self):
         b = self.balls
-        row_start, _, other_start, other_pair = self._pairs
-        return (row_start, other_start, other_pair, self._facet_rows[0], self._pair_force,
-                self._torque_i, self._torque_j, self._wall_force, self._wall_torque,
-                b.force, b.torque_angular)
+        _, _, other_start, other_pair = self._pairs
+        return (self._own_force, self._own_torque, other_start, other_pair,
+                self._facet_rows[0], self._pair_force, self._torque_j, self._wall_force,
+                self._wall_torque, b.force, b.torque_angular)
 
     # ------------------------------------------------------------------ walls
     def _init_walls(self, walls):

@@ -43,17 +43,14 @@ def motion_kernels(dim, rotation):
     """
 
     @pjit
-    def gather(mass, gravity, row_start, other_start, other_pair, wall_start, pair_force,
-               torque_i, torque_j, wall_force, wall_torque, force, torque):
+    def gather(mass, gravity, own_force, own_torque, other_start, other_pair, wall_start,
+               pair_force, torque_j, wall_force, wall_torque, force, torque):
         n = force.shape[0]
         g = V.load(gravity.reshape(1, gravity.shape[0]), 0, dim)
         for i in prange(n):
-            f = V.scale(g, mass[i])                          # Eq. (11): body force m g
-            m = V.ZERO
-            for p in range(row_start[i], row_start[i + 1]):  # i owns p: -F (Eq. 10)
-                f = V.sub(f, V.load(pair_force, p, dim))
-                if rotation:
-                    m = V.add(m, V.load_angular(torque_i, p, dim))
+            # Eq. (11): body force m g, plus what the force kernel summed over i's own pairs
+            f = V.add(V.scale(g, mass[i]), V.load(own_force, i, dim))
+            m = V.load_angular(own_torque, i, dim) if rotation else V.ZERO
             for q in range(other_start[i], other_start[i + 1]):
                 p = other_pair[q]                            # i is the other ball: +F
                 f = V.add(f, V.load(pair_force, p, dim))

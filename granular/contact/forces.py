@@ -11,7 +11,7 @@ import math
 from .. import _vec as V
 from .._jit import inline, pjit, prange
 from ..geometry import closest_on_facet, facet_normal
-from .linear import RR_FRIC, damped, linear_law, stiffness
+from .linear import DP_N, DP_S, RR_FRIC, linear_law, stiffness
 from .rolling import effective_radius, rolling_law
 
 #: Two wall contacts of one ball and one wall are the same contact (a mesh seam) when the
@@ -63,10 +63,12 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
         strain, e_slip, e_dash, worst = kernel(pos, vel, omega, radius, mass, inertia,
                                                force_now, torque_now, row_start, pair_j,
                                                shear, roll, law, dt, pair_force,
-                                               torque_i, torque_j)
+                                               torque_j, own_force, own_torque)
 
-    ``pair_force[p]`` is the force on the other ball ``j`` (the owner ``i`` gets minus it);
-    ``torque_i``/``torque_j`` are the moments on each. Returns the contact strain energy
+    ``pair_force[p]`` is the force on the other ball ``j`` (the owner ``i`` gets minus it)
+    and ``torque_j[p]`` the moment on ``j``; the owner's own sums over its pairs go straight
+    to ``own_force[i]``/``own_torque[i]`` (one thread owns row i, so no races, and the
+    gather reads one row instead of a pair list). Returns the contact strain energy
     [J], the energy lost to slip and dashpots in this step [J] and the largest overlap
     ratio delta / min(R_i, R_j). ``roll`` holds the rolling moments when ``rolling``.
     """
@@ -74,8 +76,8 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
 
     @pjit
     def ball_ball_forces(pos, vel, omega, radius, mass, inertia, force_now, torque_now,
-                         row_start, pair_j, shear, roll, law, dt, pair_force, torque_i,
-                         torque_j):
+                         row_start, pair_j, shear, roll, law, dt, pair_force, torque_j,
+                         own_force, own_torque):
         n = pos.shape[0]
         strain = 0.0
         e_slip = 0.0
@@ -85,6 +87,8 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
             x_i = V.load(pos, i, dim)
             v_i = V.load(vel, i, dim)
             w_i = V.load_angular(omega, i, dim) if rotation else V.ZERO
+            f_own = V.ZERO
+            m_own = V.ZERO
             for p in range(row_start[i], row_start[i + 1]):
                 j = pair_j[p]
                 d = V.sub(V.load(pos, j, dim), x_i)
@@ -97,7 +101,6 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
                     if rolling:
                         V.store_angular(roll, p, V.ZERO, dim)
                     if rotation:
-                        V.store_angular(torque_i, p, V.ZERO, dim)
                         V.store_angular(torque_j, p, V.ZERO, dim)
                     continue
                 dist = math.sqrt(dist2)                      # Eq. (1)
@@ -109,21 +112,28 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
                 w_j = V.load_angular(omega, j, dim) if rotation else V.ZERO
                 v_rel = relative_velocity(v_i, w_i, v_j, w_j, normal, arm_i, arm_j)
                 v_sync = v_rel
-                if damped(law):
+                if law[DP_S] > 0.0:
                     v_si, w_si = _synced(v_i, w_i, force_now, torque_now, mass, inertia, i,
                                          dt, dim, rotation)
                     v_sj, w_sj = _synced(v_j, w_j, force_now, torque_now, mass, inertia, j,
                                          dt, dim, rotation)
                     v_sync = relative_velocity(v_si, w_si, v_sj, w_sj, normal, arm_i, arm_j)
+                elif law[DP_N] > 0.0:
+                    # only the normal part is needed, and spin adds nothing along n
+                    dv = V.sub(V.scale(V.load(force_now, j, dim), 0.5 * dt / mass[j]),
+                               V.scale(V.load(force_now, i, dim), 0.5 * dt / mass[i]))
+                    v_sync = V.add(v_rel, V.scale(normal, V.dot(dv, normal)))
                 kn, ks = stiffness(radius[i], radius[j], law, dim)
-                m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
+                m_eff = mass[i] * mass[j] / (mass[i] + mass[j]) if law[DP_N] + law[DP_S] > 0.0 \
+                    else 0.0
                 old = V.load(shear, p, dim) if friction else V.ZERO
                 if friction and rotation and dim == 3:
                     old = twisted(old, normal, w_i, w_j, dt)
                 force, new, fn, slip, dash = linear_law(normal, delta, v_rel, old, kn, ks,
                                                         m_eff, law, dt, friction, v_sync)
                 V.store(pair_force, p, force, dim)           # Eq. (10): +F on j, -F on i
-                e_strain = 0.5 * fn * fn / kn
+                f_own = V.sub(f_own, force)
+                e_strain = 0.5 * fn * delta                      # fn = kn delta
                 if friction:
                     V.store(shear, p, new, dim)
                     e_strain += 0.5 * V.dot(new, new) / ks
@@ -140,12 +150,15 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
                         m_j = V.add(m_j, m_r)
                         e_strain += e_roll
                         slip += slip_roll
-                    V.store_angular(torque_i, p, m_i, dim)
+                    m_own = V.add(m_own, m_i)
                     V.store_angular(torque_j, p, m_j, dim)
                 strain += e_strain
                 e_slip += slip
                 e_dash += dash
                 worst = max(worst, delta / min(radius[i], radius[j]))
+            V.store(own_force, i, f_own, dim)
+            if rotation:
+                V.store_angular(own_torque, i, m_own, dim)
         return strain, e_slip, e_dash, worst
 
     return ball_ball_forces
@@ -226,10 +239,13 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False):
                 v_wall = V.load(wall_vel, facet_wall[f], dim)
                 v_rel = relative_velocity(v, w, v_wall, V.ZERO, normal, arm, 0.0)
                 v_sync = v_rel
-                if damped(law):
+                if law[DP_S] > 0.0:
                     v_s, w_s = _synced(v, w, force_now, torque_now, mass, inertia, i, dt, dim,
                                        rotation)
                     v_sync = relative_velocity(v_s, w_s, v_wall, V.ZERO, normal, arm, 0.0)
+                elif law[DP_N] > 0.0:
+                    dv = V.scale(V.load(force_now, i, dim), -0.5 * dt / mass[i])
+                    v_sync = V.add(v_rel, V.scale(normal, V.dot(dv, normal)))
                 kn, ks = stiffness(r, -1.0, law, dim)
                 src = c
                 if history[c, flag] == 0.0:                  # contact moved across a seam
@@ -244,7 +260,7 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False):
                                                         mass[i], law, dt, friction, v_sync)
                 on_ball = V.scale(force, -1.0)               # Eq. (10): the wall gets +F
                 V.store(wall_force, c, on_ball, dim)
-                e_strain = 0.5 * fn * fn / kn
+                e_strain = 0.5 * fn * delta                  # fn = kn delta
                 if rotation:
                     m_ball = V.scale(V.cross(normal, force), -arm)
                     if rolling:                              # the wall does not spin

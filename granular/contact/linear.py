@@ -171,6 +171,18 @@ def stiffness(r1, r2, law, dim):
 
 
 @inline
+def in_plane(a, normal):
+    """``a`` turned into the plane normal to ``normal``, keeping its magnitude (the stored
+    shear force or rolling moment follows the contact plane as it rotates)."""
+    old2 = V.dot(a, a)
+    b = V.sub(a, V.scale(normal, V.dot(a, normal)))
+    b2 = V.dot(b, b)
+    if b2 > 0.0 and b2 != old2:
+        return V.scale(b, math.sqrt(old2 / b2))
+    return b
+
+
+@inline
 def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction, v_sync):
     """Force on body 2 of a contact, and the contact's new shear spring force.
 
@@ -200,16 +212,13 @@ def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction, v_
     if friction:
         v_t = V.sub(v_rel, V.scale(normal, v_n))            # Eq. (6): tangential velocity
         # Turn the stored force into the current contact plane, keeping its magnitude.
-        old_mag = V.norm(shear)
-        s = V.sub(shear, V.scale(normal, V.dot(shear, normal)))
-        s_mag = V.norm(s)
-        if s_mag > 0.0:
-            s = V.scale(s, old_mag / s_mag)
+        s = in_plane(shear, normal)
         trial = V.sub(s, V.scale(v_t, ks * dt))             # Eqs. (7)-(8): dF = -ks V dt
         f_max = law[FRIC] * fn_spring                       # Eq. (9): Coulomb limit
-        trial_mag = V.norm(trial)
-        sliding = trial_mag > f_max
+        trial2 = V.dot(trial, trial)
+        sliding = trial2 > f_max * f_max
         if sliding:
+            trial_mag = math.sqrt(trial2)
             shear_new = V.scale(trial, f_max / trial_mag)
             e_slip = f_max * (trial_mag - f_max) / ks     # slip distance x force
         else:

@@ -10,8 +10,11 @@ Body 2 gets +M_r, body 1 gets -M_r. In 2D (w along z, n in the plane) the whole 
 spin is bending, so the same lines give PFC2D's scalar rolling moment.
 """
 
+import math
+
 from .. import _vec as V
 from .._jit import inline
+from .linear import in_plane
 
 
 @inline
@@ -29,20 +32,18 @@ def rolling_law(normal, w_rel, moment, ks, r_eff, fn_spring, mu_r, dt):
     ``w_rel`` = w2 - w1 (3-vectors), ``moment`` the rolling moment stored last step.
     """
     kr = ks * r_eff * r_eff
-    old_mag = V.norm(moment)
-    m = V.sub(moment, V.scale(normal, V.dot(moment, normal)))   # keep it in the plane
-    m_mag = V.norm(m)
-    if m_mag > 0.0:
-        m = V.scale(m, old_mag / m_mag)
+    m = in_plane(moment, normal)                             # keep it in the contact plane
     bend = V.sub(w_rel, V.scale(normal, V.dot(w_rel, normal)))
     trial = V.sub(m, V.scale(bend, kr * dt))
     m_max = mu_r * r_eff * fn_spring
-    trial_mag = V.norm(trial)
+    trial2 = V.dot(trial, trial)
     e_slip = 0.0
-    if trial_mag > m_max:
-        trial = V.scale(trial, m_max / trial_mag) if trial_mag > 0.0 else V.ZERO
+    if trial2 > m_max * m_max:
+        trial_mag = math.sqrt(trial2)
+        trial = V.scale(trial, m_max / trial_mag)
         e_slip = m_max * (trial_mag - m_max) / kr
-    e_strain = 0.5 * V.dot(trial, trial) / kr if kr > 0.0 else 0.0
+        trial2 = m_max * m_max
+    e_strain = 0.5 * trial2 / kr if kr > 0.0 else 0.0
     return trial, e_strain, e_slip
 
 

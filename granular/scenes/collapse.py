@@ -4,7 +4,10 @@ Model box 1500 mm (x) x 400 mm (y, 3D only) x 1000 mm (z). The column stands aga
 left wall, length L and height H; baffle 1 at x = L holds it until it is withdrawn.
 Double-baffle cases keep baffle 2 at x = L + S. 2D scenes are the x-z section (discs).
 """
+import hashlib
 import math
+import os
+import pathlib
 import warnings
 
 import numpy as np
@@ -68,18 +71,59 @@ def column_walls(dim, L, S=None, box=BOX_M):
     return out
 
 
+#: The modules a packing depends on besides the compiled ones (see ``_jit``): an edit to
+#: any of them makes a fresh packing.
+PACKING_SOURCES = ("scenes/collapse.py", "cycle.py", "scene.py", "walls.py", "timestep.py")
+
+
+def _packing_file(*key):
+    """Where a packing is cached: a file named by its arguments and the sources that
+    make it (the compiled modules and :data:`PACKING_SOURCES`)."""
+    from .._jit import _source_hash
+    digest = hashlib.sha1(repr(key).encode() + _source_hash().encode())
+    root = pathlib.Path(__file__).parents[1]
+    for name in PACKING_SOURCES:
+        digest.update((root / name).read_bytes())
+    base = os.environ.get("GRANULAR_CACHE_DIR") or os.path.join(
+        os.path.expanduser("~"), ".cache", "granular")
+    return os.path.join(base, "packings", digest.hexdigest()[:16] + ".npz")
+
+
 def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
                 density=TABLE1["density"], seed=0, width=BOX_M[1], settle_model=None,
-                progress=False, threads=None):
+                progress=False, threads=None, cache=True):
     """A settled, dense, random column of balls filling [0, L] x [0, width] x [0, H].
 
     Balls with radii uniform in [r_min, ratio r_min] are placed on a loose, jittered,
-    staggered lattice tall enough to settle above H, poured frictionless (for a dense packing) into the column
-    between the left wall and baffle 1, settled with local damping until at rest, then every ball whose
-    top is above H is removed and the rest settles again. Deterministic for a seed.
+    staggered lattice tall enough to settle above H, poured frictionless (for a dense
+    packing) into the column between the left wall and baffle 1, settled with local damping
+    until at rest, then every ball whose top is above H is removed and the rest settles
+    again. The rough top left by the trim is then filled (:func:`fill_top`): every ball
+    of the column lies below H. Deterministic for a seed.
+
+    With ``cache`` (and no ``settle_model``), the packing is kept in
+    ``$GRANULAR_CACHE_DIR`` (default ``~/.cache/granular``)``/packings`` and reused by
+    later calls with the same arguments and the same granular sources.
 
     Returns ``(pos, radius)``.
     """
+    path = None
+    if cache and settle_model is None:
+        path = _packing_file(dim, L, H, r_min, ratio, density, seed, width)
+        if os.path.exists(path):
+            with np.load(path) as f:
+                return f["pos"], f["radius"]
+    pos, radius = _pack(dim, L, H, r_min, ratio, density, seed, width, settle_model,
+                        progress, threads)
+    if path is not None:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        tmp = f"{path}.{os.getpid()}.tmp.npz"
+        np.savez(tmp, pos=pos, radius=radius)
+        os.replace(tmp, path)                    # atomic: parallel workers never see half
+    return pos, radius
+
+
+def _pack(dim, L, H, r_min, ratio, density, seed, width, settle_model, progress, threads):
     rng = np.random.default_rng(seed)
     r_max = r_min * ratio
     r_mid = 0.5 * (r_min + r_max)
@@ -113,11 +157,11 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
 
     damping = 0.3
 
-    def settle(p, r, seconds):
+    def settle(p, r, seconds, fixed=False):
         """Settle until the fastest ball is below 1 % of the free-fall speed over one
         radius (at least ``seconds``, at most three times that)."""
         scene = Scene(dim=dim)
-        scene.add_balls(p, r, density=density)
+        scene.add_balls(p, r, density=density, fixed=fixed)
         scene.add_wall(walls.box(np.zeros(dim), box_hi, name="column"))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")          # a settled pile's own overlaps
@@ -136,7 +180,53 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
     pos, radius = pos[keep], radius[keep]
     pos = settle(pos, radius, 0.3)
     keep = pos[:, -1] + radius <= H          # the relaxed top may have risen a hair
-    return pos[keep], radius[keep]
+    pos, radius = pos[keep], radius[keep]
+    return fill_top(pos, radius, dim, L, H, r_min, r_max, width, rng, settle)
+
+
+def fill_top(pos, radius, dim, L, H, r_min, r_max, width, rng, settle, passes=8):
+    """Fill the pockets of the trimmed top: drop balls into them, settle the top band
+    (the balls below it held fixed), trim at H again; repeat until a pass adds fewer than
+    0.05 % more balls (at most ``passes`` times). Each pass tries about 40 candidates
+    per ball of the top layer."""
+    from .topfill import candidates, drop_positions
+    lo = np.zeros(dim - 1)
+    hi = np.array([L] + ([width] if dim == 3 else []))
+    band_depth = 6.0 * r_max
+    layer = np.prod(hi) / (2.0 * r_max) ** (dim - 1)
+    for _ in range(passes):
+        xy, r = candidates(rng, int(40 * layer), lo, hi, r_min, r_max)
+        new_pos, new_r = drop_positions(pos, radius, xy, r, lo, hi, H + r_max,
+                                        H - band_depth)
+        before = len(radius)
+        pos = np.concatenate([pos, new_pos])
+        radius = np.concatenate([radius, new_r])
+        band = pos[:, -1] + radius > H - band_depth
+        held = band & (pos[:, -1] + radius < H - 0.5 * band_depth)
+        pos[band] = settle(pos[band], radius[band], 0.15, fixed=held[band])
+        keep = pos[:, -1] + radius <= H
+        pos, radius = pos[keep], radius[keep]
+        if len(radius) - before < 5e-4 * before:
+            break
+    return pos, radius
+
+
+def column_porosity(pos, radius, dim, L, H, width=BOX_M[1]):
+    """Porosity of the column region [0, L] (x [0, width]) x [0, H]: the ball volume below
+    the plane z = H (caps above it cut off exactly) over the region's volume."""
+    d = H - pos[:, -1]                                   # centre depth below the top
+    r = radius
+    h = np.clip(r - d, 0.0, 2.0 * r)                     # height of the part above H
+    if dim == 3:
+        full = 4.0 / 3.0 * math.pi * r**3
+        above = math.pi * h * h * (3.0 * r - h) / 3.0
+        volume = L * width * H
+    else:
+        full = math.pi * r * r
+        c = np.clip((r - h) / r, -1.0, 1.0)               # cos of the half angle
+        above = r * r * (np.arccos(c) - c * np.sqrt(1.0 - c * c))
+        volume = L * H
+    return float(1.0 - np.sum(full - above) / volume)
 
 
 def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,
@@ -154,10 +244,8 @@ def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,
     scene.add_balls(pos, radius, density=TABLE1["density"])
     for w in column_walls(dim, L, S):
         scene.add_wall(w)
-    solid = scene.balls.mass.sum() / TABLE1["density"]
-    volume = L * H * (BOX_M[1] if dim == 3 else 1.0)
     info = dict(case=case, dim=dim, L=L, H=H, S=S, scale=scale, seed=seed,
-                particles=len(radius), porosity=1.0 - solid / volume,
+                particles=len(radius), porosity=column_porosity(pos, radius, dim, L, H),
                 paper_particles=CASES[case][0] if length is None and height is None else None)
     return scene, info
 

@@ -1,0 +1,162 @@
+"""``granular bench --vs-liggghts``: the same settled 3D column in granular and in LIGGGHTS.
+
+Both engines start from the seed's settled case-1 column (about 25,500 spheres) with baffle
+1 withdrawn, run the same number of steps at the same timestep, skin and linear model, at
+1 and 2 cores (numba threads; LIGGGHTS MPI ranks via ``mpirun -np``, split along y so that
+each rank holds half the column). Runs alternate between the engines and the core counts,
+so that the ratio is measured under the same machine load; figures are medians.
+LIGGGHTS's own "Loop time" is used (it excludes reading the deck), and ours times the
+cycles only (the kernels are compiled and the Simulation built before the clock starts).
+
+``--full`` also runs the whole collapse in both and measures both deposits with
+:mod:`granular.measure`, reading LIGGGHTS's final dump back.
+"""
+import os
+import shutil
+import statistics
+import subprocess
+import tempfile
+import time
+import warnings
+
+import numpy as np
+
+from . import liggghts
+from .cycle import Simulation
+from .scenes.collapse import CALIBRATED, default_model, measure_deposit
+
+
+def find_liggghts():
+    """The LIGGGHTS executable (``$GRANULAR_LIGGGHTS``, ``liggghts`` or ``lmp_auto`` on the
+    PATH), or None."""
+    for name in (os.environ.get("GRANULAR_LIGGGHTS"), "liggghts", "lmp_auto"):
+        if name and shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+def _mpi_command(exe, ranks):
+    if ranks == 1:
+        return [exe]
+    mpirun = shutil.which("mpirun")
+    if mpirun is None:
+        raise RuntimeError("mpirun not found: install an MPI (Debian: openmpi-bin) to run "
+                           "LIGGGHTS on several ranks.")
+    extra = ["--allow-run-as-root", "--oversubscribe"] if "Open MPI" in subprocess.run(
+        [mpirun, "--version"], capture_output=True, text=True).stdout else []
+    return [mpirun, *extra, "-np", str(ranks), exe]
+
+
+def run_liggghts(exe, deck, ranks, timeout=3600):
+    """Run a deck; returns (loop seconds summed over its runs, the log text)."""
+    folder = os.path.dirname(deck)
+    log = os.path.join(folder, f"log.{ranks}")
+    # (not "-screen none": LIGGGHTS 3.8 crashes reading an STL mesh without a screen)
+    cmd = _mpi_command(exe, ranks) + ["-in", os.path.basename(deck), "-echo", "none",
+                                      "-log", os.path.basename(log)]
+    proc = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, timeout=timeout)
+    text = open(log).read() if os.path.exists(log) else ""
+    loops = liggghts.loop_time(text)
+    if proc.returncode != 0 or not loops:
+        tail = (text or proc.stdout + proc.stderr)[-2000:]
+        raise RuntimeError(f"LIGGGHTS failed (exit {proc.returncode}) on {deck}:\n{tail}")
+    return sum(t for t, *_ in loops), text
+
+
+def _our_simulation(scene, model, threads):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")              # the settled column's own overlaps
+        sim = Simulation(scene, model, max_initial_overlap=0.5, threads=threads)
+    sim.remove_wall(1)                               # instant withdrawal, as in the deck
+    return sim
+
+
+def our_rate(scene, model, steps, threads):
+    """Particle-steps per second of ``steps`` cycles from the column (fresh state)."""
+    sim = _our_simulation(scene, model, threads)
+    t = time.perf_counter()
+    sim.run(steps=steps)
+    return len(sim.balls) * steps / (time.perf_counter() - t), sim
+
+
+def main(args):
+    exe = find_liggghts()
+    if exe is None:
+        print("granular bench --vs-liggghts: LIGGGHTS not found. Install it (Debian: "
+              "apt-get install liggghts openmpi-bin) or set GRANULAR_LIGGGHTS to its "
+              "executable.")
+        return 2
+    cores = [int(c) for c in str(args.threads).split(",")]
+    model = default_model(**CALIBRATED)
+    work = tempfile.mkdtemp(prefix="granular-vs-liggghts-")
+    t = time.perf_counter()
+    decks = {}
+    for p in cores:
+        decks[p], scene, info = liggghts.collapse_deck(
+            os.path.join(work, f"np{p}"), case=args.case, scale=args.scale, seed=args.seed,
+            model=model, steps=args.steps, processors=f"1 {p} 1")
+    print(f"granular bench --vs-liggghts: case {args.case} column, {len(scene.balls)} "
+          f"spheres (seed {args.seed}, radii x{args.scale:g}), {args.steps} steps after "
+          f"baffle 1 is withdrawn; column ready in {time.perf_counter() - t:.0f} s")
+    sim = _our_simulation(scene, model, max(cores))
+    sim.run(steps=3)                                 # compile (or load the cache)
+    print(f"  dt {sim.dt:.3g} s, skin {sim.skin * 1e3:.2f} mm, model {model!r}")
+    print(f"  LIGGGHTS: {exe} ({deck_note(decks[cores[0]])})")
+    ours = {p: [] for p in cores}
+    theirs = {p: [] for p in cores}
+    for _ in range(args.repeats):
+        for p in cores:
+            ours[p].append(our_rate(scene, model, args.steps, p)[0])
+            seconds, _ = run_liggghts(exe, decks[p], p)
+            theirs[p].append(len(scene.balls) * args.steps / seconds)
+    print(f"\n  {'cores':>5s}  {'granular p-steps/s':>19s}  {'LIGGGHTS p-steps/s':>19s}  "
+          f"{'ratio':>6s}   runs (granular | LIGGGHTS)")
+    for p in cores:
+        a, b = statistics.median(ours[p]), statistics.median(theirs[p])
+        print(f"  {p:5d}  {a:19.3g}  {b:19.3g}  {a / b:6.2f}   "
+              f"{', '.join(f'{x:.3g}' for x in ours[p])} | "
+              f"{', '.join(f'{x:.3g}' for x in theirs[p])}")
+    if args.full:
+        full_collapse(exe, args, model, max(cores), work)
+    shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+def deck_note(deck):
+    with open(deck) as f:
+        return next(line for line in f if line.startswith("pair_style")).strip()
+
+
+def full_collapse(exe, args, model, cores, work):
+    """Run the whole collapse in both engines; print both deposits."""
+    from .scenes.collapse import run_collapse
+    print(f"\n  full collapse, {cores} cores each:")
+    rows = []
+    for seed in args.seeds:
+        _, ours = run_collapse(case=args.case, dim=3, scale=args.scale, seed=seed, model=model,
+                               threads=cores)
+        deck, scene, info = liggghts.collapse_deck(
+            os.path.join(work, f"full{seed}"), case=args.case, scale=args.scale, seed=seed,
+            model=model, time=ours["sim_time_s"], processors=f"1 {cores} 1")
+        t = time.perf_counter()
+        run_liggghts(exe, deck, cores, timeout=6 * 3600)
+        wall = time.perf_counter() - t
+        frame = liggghts.read_dump(os.path.join(os.path.dirname(deck), "dump",
+                                                "granular.final.liggghts"))[-1]
+        theirs = measure_deposit(liggghts.scene_from_frame(frame), info)
+        rows.append((seed, ours, theirs, wall, len(frame)))
+    print(f"  {'seed':>4s} {'engine':>9s} {'balls':>6s} {'H mm':>6s} {'L mm':>6s} "
+          f"{'angle':>6s} {'sim s':>6s} {'wall s':>7s}")
+    for seed, ours, theirs, wall, n in rows:
+        print(f"  {seed:4d} {'granular':>9s} {ours['particles']:6d} {ours['height_mm']:6.0f} "
+              f"{ours['length_mm']:6.0f} {ours['angle_deg']:6.1f} {ours['sim_time_s']:6.2f} "
+              f"{ours['wall_s']:7.0f}")
+        print(f"  {seed:4d} {'LIGGGHTS':>9s} {n:6d} {theirs['height_mm']:6.0f} "
+              f"{theirs['length_mm']:6.0f} {theirs['angle_deg']:6.1f} {ours['sim_time_s']:6.2f} "
+              f"{wall:7.0f}")
+    if len(rows) > 1:
+        for key in ("height_mm", "length_mm", "angle_deg"):
+            o = np.array([r[1][key] for r in rows])
+            g = np.array([r[2][key] for r in rows])
+            print(f"  {key}: granular {o.mean():.1f} ± {o.std():.1f}, LIGGGHTS "
+                  f"{g.mean():.1f} ± {g.std():.1f} (mean ± scatter over seeds)")
