@@ -86,7 +86,54 @@ def clone(sim, model=None, rotation=None, walls=True, gravity=True):
                           threads=sim.threads)
 
 
+def tiled(sim, copies):
+    """A new Simulation of ``copies`` side-by-side copies of a settled pile (along x, and
+    y in 3D) in one box: the same packing at ``copies**(dim - 1)`` times the size."""
+    from . import walls
+    from .scene import Scene
+    b = sim.balls
+    box = sim.walls[0].facets.reshape(-1, sim.dim)
+    size = box.max(axis=0)
+    offsets = np.stack(np.meshgrid(*([np.arange(copies)] * (sim.dim - 1)), indexing="ij"),
+                       -1).reshape(-1, sim.dim - 1) * size[:-1]
+    scene = Scene(dim=sim.dim)
+    for off in offsets:
+        shift = np.append(off, 0.0)
+        scene.add_balls(b.pos + shift, b.radius, b.density)
+    hi = size.copy()
+    hi[:-1] *= copies
+    scene.add_wall(walls.box(np.zeros(sim.dim), hi))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")   # the settled pile's own overlaps
+        return Simulation(scene, sim.model, dt=sim.dt, max_initial_overlap=1.0)
+
+
+#: Copies per axis for the scaling curve: 1e3 to 1e5 balls from a 1,000-ball pile.
+SCALING_COPIES = {2: (1, 3, 10, 30, 100), 3: (1, 2, 3, 5, 10)}
+
+
+def scaling(dims, steps, repeats, threads):
+    """Nanoseconds per particle-step from 1e3 to 1e5 balls (tiled settled piles)."""
+    for dim in dims:
+        base = settled(dim, 1000)
+        print(f"\n{dim}D cost per particle-step against size ({threads} thread(s), tiles of "
+              f"a settled 1,000-ball pile, {steps} steps, median of {repeats}):")
+        rows = []
+        for c in SCALING_COPIES[dim]:
+            sim = tiled(base, c)
+            ns = [1e9 / rate(sim, steps, threads) for _ in range(repeats)]
+            rows.append((len(sim.balls), statistics.median(ns), ns))
+        mid = statistics.median([r[1] for r in rows])
+        for n, med, ns in rows:
+            print(f"  {n:7d} balls: {med:6.1f} ns/particle-step (x{med / mid:.2f} of the "
+                  f"median; runs {', '.join(f'{x:.0f}' for x in ns)})")
+
+
 def main(args):
+    if getattr(args, "scaling", False):
+        scaling([int(d) for d in str(args.dims).split(",")], args.steps, args.repeats,
+                int(str(args.threads).split(",")[0]))
+        return 0
     dims = [int(d) for d in str(args.dims).split(",")]
     threads = [int(t) for t in str(args.threads).split(",")]
     threads = [t for t in threads if t <= numba.config.NUMBA_NUM_THREADS]

@@ -119,6 +119,8 @@ def main(argv=None):
     b.add_argument("--skip-features", action="store_true", help="skip the specialisation table")
     b.add_argument("--vs-liggghts", action="store_true",
                    help="the settled 3D case-1 column in granular and LIGGGHTS, same steps")
+    b.add_argument("--scaling", action="store_true",
+                   help="cost per particle-step from 1e3 to 1e5 balls (first --threads value)")
     b.add_argument("--accuracy", action="store_true",
                    help="speed against error: timestep, skin and damping sweeps")
     b.add_argument("--case", type=int, default=1, choices=range(1, 7),
@@ -129,6 +131,8 @@ def main(argv=None):
                    help="--vs-liggghts: also run the whole collapse in both and compare")
     b.add_argument("--seeds", type=_ints, default=[0, 1],
                    help="--vs-liggghts --full: packing seeds (their scatter)")
+    b.add_argument("--plot", default="accuracy_fronts.png",
+                   help="--accuracy: figure of the deposit fronts ('' for none)")
     b.set_defaults(func=_bench)
     x = sub.add_parser("export", help="write a case's 3D scene as a LIGGGHTS 3.8 deck")
     x.add_argument("--liggghts", required=True, metavar="DIR", help="folder for the deck")

@@ -210,12 +210,14 @@ def write_deck(scene, model, directory, *, dt=None, steps=None, time=None, skin=
               "thermo_style custom step atoms ke c_rke cpu",
               f"thermo {int(thermo_every)}", "thermo_modify lost warn norm no"]
     columns = " ".join(DUMP_COLUMNS)
+    # full precision (the default %g keeps 6 digits: a resting overlap would lose 1 %)
+    fmt = '"' + " ".join(["%d", "%d"] + ["%.15g"] * (len(DUMP_COLUMNS) - 2)) + '"'
     if dump_every:
         lines.append(f"dump balls all custom {int(dump_every)} dump/{name}.*.liggghts {columns}")
-        lines.append("dump_modify balls sort id")
+        lines.append(f"dump_modify balls sort id format {fmt}")
     lines += _run_segments(scene, dt, steps)
     lines.append(f"write_dump all custom dump/{name}.final.liggghts {columns} "
-                 "modify sort id")
+                 f"modify sort id format {fmt}")
     deck = os.path.join(directory, f"in.{name}")
     with open(deck, "w") as f:
         f.write("\n".join(lines) + "\n")
@@ -330,7 +332,14 @@ def read_dump(path):
         if len(body) < n:
             raise InputError(f"read_dump: {path} ends inside the frame of step {step} "
                              f"({len(body)} of {n} atoms); was the run cut short?")
-        table = np.loadtxt(body, ndmin=2) if n else np.zeros((0, len(names)))
+        try:
+            table = np.loadtxt(body, ndmin=2) if n else np.zeros((0, len(names)))
+        except ValueError as err:
+            raise InputError(f"read_dump: {path}, frame of step {step}: malformed atom "
+                             f"lines ({err}); was the file cut short or edited?") from err
+        if table.shape[1] != len(names):
+            raise InputError(f"read_dump: {path}, frame of step {step}: {table.shape[1]} "
+                             f"columns but the header names {len(names)}.")
         order = np.argsort(table[:, names.index("id")]) if "id" in names else slice(None)
         columns = {name: table[order, k] for k, name in enumerate(names)}
         for key in ("id", "type"):

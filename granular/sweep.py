@@ -41,10 +41,11 @@ def run_sweep(fn, jobs, scheduler=None, workers=None, progress=False):
     except ImportError as err:           # pragma: no cover - dask is a dependency
         raise InputError("run_sweep: dask.distributed is not installed; pip install "
                          "'dask[distributed]', or use scheduler='serial'.") from err
+    if workers is not None and int(workers) < 1:
+        raise InputError(f"run_sweep: workers={workers} must be at least 1 (or None: one "
+                         "per core).")
     if scheduler is None:
-        n = workers or min(os.cpu_count() or 1, len(jobs))
-        if n < 1:
-            raise InputError(f"run_sweep: workers={workers} must be at least 1.")
+        n = int(workers) if workers is not None else min(os.cpu_count() or 1, len(jobs))
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                dashboard_address=None)
         client = Client(cluster)

@@ -71,19 +71,23 @@ def column_walls(dim, L, S=None, box=BOX_M):
     return out
 
 
-#: The modules a packing depends on besides the compiled ones (see ``_jit``): an edit to
-#: any of them makes a fresh packing.
-PACKING_SOURCES = ("scenes/collapse.py", "cycle.py", "scene.py", "walls.py", "timestep.py")
+#: The modules a packing depends on besides the compiled ones (see ``_jit``) and the
+#: packing functions themselves: an edit to any of them makes a fresh packing.
+PACKING_SOURCES = ("cycle.py", "scene.py", "walls.py", "timestep.py")
 
 
 def _packing_file(*key):
-    """Where a packing is cached: a file named by its arguments and the sources that
-    make it (the compiled modules and :data:`PACKING_SOURCES`)."""
+    """Where a packing is cached: a file named by its arguments and the code that makes
+    it (the compiled modules, :data:`PACKING_SOURCES` and the packing functions)."""
+    import inspect
+
     from .._jit import _source_hash
     digest = hashlib.sha1(repr(key).encode() + _source_hash().encode())
     root = pathlib.Path(__file__).parents[1]
     for name in PACKING_SOURCES:
         digest.update((root / name).read_bytes())
+    for fn in (_pack, fill_top):
+        digest.update(inspect.getsource(fn).encode())
     base = os.environ.get("GRANULAR_CACHE_DIR") or os.path.join(
         os.path.expanduser("~"), ".cache", "granular")
     return os.path.join(base, "packings", digest.hexdigest()[:16] + ".npz")
@@ -323,11 +327,13 @@ def deposit_at_rest(sim, info, rest_energy=0.01, front_layers=1.5):
 
 def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, model=None,
                  local_damping=0.0, baffle_speed=None, max_time=None, check_every=0.05,
-                 rest_energy=0.01, progress=False, rotation=True, threads=None):
+                 rest_energy=0.01, progress=False, rotation=True, threads=None, safety=0.5,
+                 skin=None):
     """Build a case, withdraw baffle 1, run until the deposit rests; measure it.
 
     ``model`` defaults to Table 1 with the :data:`CALIBRATED` rolling resistance and
-    restitution (the main job's model).
+    restitution (the main job's model). ``safety`` (timestep as a fraction of the
+    critical one) and ``skin`` [m] go to the :class:`~granular.cycle.Simulation`.
 
     Returns ``(sim, result)``; ``result`` holds the measurements, the end reason
     (``'rest'``, ``'time cap'`` or ``'interrupted'``) and run statistics.
@@ -343,7 +349,7 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")              # the settled column's own overlaps
         sim = Simulation(scene, model, local_damping=local_damping, max_initial_overlap=0.5,
-                         threads=threads)
+                         threads=threads, safety=safety, skin=skin)
     pos0 = sim.balls.pos.copy()
     if not baffle_speed:
         sim.remove_wall(1)                                   # instant withdrawal

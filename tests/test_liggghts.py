@@ -1,0 +1,119 @@
+"""LIGGGHTS decks and dumps: what the deck says, that dumps read back, and (where LIGGGHTS
+is installed) that it runs the deck and agrees with granular on a hand-checkable case."""
+import math
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import granular as gr
+from granular import liggghts as lg
+from granular.errors import InputError
+
+
+def _scene():
+    s = gr.Scene(dim=3)
+    g = np.stack(np.meshgrid(np.arange(3), np.arange(3), np.arange(2), indexing="ij"),
+                 -1).reshape(-1, 3)
+    s.add_balls(0.006 + 0.011 * g, radius=0.0045, density=1600.0)
+    s.add_wall(gr.walls.box((0, 0, 0), (0.04, 0.04, 0.06)))
+    s.add_wall(gr.walls.baffle(0.02, (0.0, 0.0), (0.04, 0.06), remove_at=0.01, name="gate"))
+    return s
+
+
+def test_deck_carries_the_model_walls_and_removal(tmp_path):
+    s = _scene()
+    model = gr.LinearModel(emod=1e6, kratio=1.0, fric=0.35, dp_nratio=0.3, rr_fric=0.2)
+    deck = lg.write_deck(s, model, tmp_path, dt=1e-5, steps=3000, dump_every=1000)
+    text = open(deck).read()
+    kn_bb = model.normal_stiffness(0.0045, 0.0045, dim=3)
+    kn_bw = model.normal_stiffness(0.0045, dim=3)
+    kn_line = next(line for line in text.splitlines() if "property/global kn " in line)
+    values = [float(v) for v in kn_line.split()[7:]]
+    assert values[0] == pytest.approx(kn_bb) and values[1] == pytest.approx(kn_bw)
+    m = 1600.0 * 4 / 3 * math.pi * 0.0045**3
+    gamma_line = next(line for line in text.splitlines() if "gamman " in line)
+    gamma = float(gamma_line.split()[7])
+    assert gamma == pytest.approx(2 * 0.3 * math.sqrt(kn_bb / (0.5 * m)))  # c / m_eff
+    assert "tangential history rolling_friction epsd2" in text
+    assert "coefficientRollingFriction peratomtypepair 3 0.2" in text
+    assert "timestep 1e-05" in text
+    # the gate is removed after 1000 steps, the run completes the 3000
+    runs = [line for line in text.splitlines() if line.startswith(("run", "unfix wall1"))]
+    assert runs == ["run 1000", "unfix wall1", "unfix wall1_mesh", "run 2000"]
+    assert os.path.exists(tmp_path / "meshes" / "wall0.stl")
+    data = open(tmp_path / "data.granular").read()
+    assert "18 atoms" in data and "3 atom types" in data
+
+
+def test_deck_refuses_what_liggghts_cannot_do(tmp_path):
+    model = gr.LinearModel(emod=1e6, fric=0.3)
+    s2 = gr.Scene(dim=2)
+    s2.add_balls([[0.0, 0.1]], radius=0.01, density=1000.0)
+    with pytest.raises(InputError, match="3D"):
+        lg.write_deck(s2, model, tmp_path, steps=10)
+    with pytest.raises(InputError, match="local damping"):
+        lg.write_deck(_scene(), model, tmp_path, steps=10, local_damping=0.7)
+    s = _scene()
+    s.walls[1].velocity_function = gr.walls.lift(0.1, 3)
+    with pytest.raises(InputError, match="velocity function"):
+        lg.write_deck(s, model, tmp_path, steps=10)
+    with pytest.raises(InputError, match="steps= or time="):
+        lg.write_deck(_scene(), model, tmp_path)
+
+
+def test_dump_reads_back_into_a_scene(tmp_path):
+    path = tmp_path / "d.liggghts"
+    rows = "\n".join(f"{i} 1 {0.01 * i} 0.02 0.03 0 0 -{i} 0 0 0 0.004 "
+                     f"{1600 * 4 / 3 * math.pi * 0.004**3}" for i in (2, 1))
+    frame = ("ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS ff ff ff\n"
+             "0 1\n0 1\n0 1\nITEM: ATOMS " + " ".join(lg.DUMP_COLUMNS) + "\n" + rows + "\n")
+    path.write_text(frame.format(step=0) + frame.format(step=100))
+    frames = lg.read_dump(path)
+    assert [f.step for f in frames] == [0, 100]
+    f = frames[-1]
+    assert f["id"].tolist() == [1, 2]                       # sorted by id
+    scene = lg.scene_from_frame(f)
+    assert np.allclose(scene.balls.pos[:, 0], [0.01, 0.02])
+    assert np.allclose(scene.balls.density, 1600.0)
+    assert np.allclose(scene.balls.vel[:, 2], [-1.0, -2.0])
+    whole = frame.format(step=0)
+    path.write_text(whole[:whole.rindex("\n", 0, -1) + 1])      # last atom line lost
+    with pytest.raises(InputError, match="ends inside"):
+        lg.read_dump(path)
+    path.write_text(whole[:-30] + "\n")                         # last line cut short
+    with pytest.raises(InputError, match="malformed"):
+        lg.read_dump(path)
+
+
+def test_loop_time_is_parsed():
+    log = "junk\nLoop time of 2.5 on 2 procs for 300 steps with 25497 atoms, finish\n"
+    assert lg.loop_time(log) == [(2.5, 2, 300, 25497)]
+
+
+LIGGGHTS = shutil.which("liggghts")
+
+
+@pytest.mark.skipif(LIGGGHTS is None, reason="LIGGGHTS not installed (apt-get install liggghts)")
+def test_liggghts_runs_the_deck_and_agrees_on_resting_overlap(tmp_path):
+    """A sphere dropped on the floor comes to rest with overlap m g / kn_wall in both
+    engines (a hand-checkable number: the deck's wall stiffness is ours exactly)."""
+    s = gr.Scene(dim=3)
+    r, rho = 0.0045, 1600.0
+    s.add_balls([[0.02, 0.02, 0.006]], radius=r, density=rho)
+    s.add_wall(gr.walls.box((0, 0, 0), (0.04, 0.04, 0.04)))
+    model = gr.LinearModel(emod=1e6, kratio=1.0, fric=0.3, dp_nratio=0.7)
+    deck = lg.write_deck(s, model, tmp_path, time=0.3)
+    subprocess.run([LIGGGHTS, "-in", os.path.basename(deck), "-echo", "none"], cwd=tmp_path,
+                   check=True, capture_output=True, timeout=300)
+    frame = lg.read_dump(tmp_path / "dump" / "granular.final.liggghts")[-1]
+    m = rho * 4 / 3 * math.pi * r**3
+    expected = m * 9.81 / model.normal_stiffness(r, dim=3)
+    theirs = r - frame["z"][0]
+    sim = gr.Simulation(s, model)
+    sim.run(time=0.3)
+    ours = r - sim.balls.pos[0, 2]
+    assert theirs == pytest.approx(expected, rel=1e-3)
+    assert ours == pytest.approx(expected, rel=1e-3)
