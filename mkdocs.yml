@@ -103,6 +103,9 @@ nav:
       - Neighbours: api/neighbors.md
       - Motion: api/motion.md
       - Errors: api/errors.md
+      - LIGGGHTS decks and dumps: api/liggghts.md
+      - Parameter sweeps: api/sweep.md
+  - Running a scene in LIGGGHTS: liggghts.md
   - Results: results.md
   - Performance: performance.md
   - How to cite: cite.md

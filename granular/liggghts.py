@@ -162,7 +162,6 @@ def write_deck(scene, model, directory, *, dt=None, steps=None, time=None, skin=
     gran = f"model hooke/stiffness {tangential}{rolling}"
     g = np.asarray(scene.gravity, dtype=float)
     g_mag = float(np.linalg.norm(g))
-    lo, hi = scene.domain
     kn_lo, kn_hi = props["kn_range"]
     lines = [
         f"# LIGGGHTS 3.8 deck written by granular from a {len(b)}-ball scene.",
@@ -177,8 +176,6 @@ def write_deck(scene, model, directory, *, dt=None, steps=None, time=None, skin=
         "communicate single vel yes",
         "units si",
     ] + ([f"processors {processors}"] if processors else []) + [
-        f"region domain block {lo[0]:.10g} {hi[0]:.10g} {lo[1]:.10g} {hi[1]:.10g} "
-        f"{lo[2]:.10g} {hi[2]:.10g} units box",
         f"read_data data.{name}",
         f"neighbor {skin:.10g} bin",
         "neigh_modify delay 0",

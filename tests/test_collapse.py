@@ -114,3 +114,45 @@ def test_front_ignores_lone_balls_and_a_rolling_monolayer():
     m = measure.mass_per_length(pos2, mass, 0.004, 1.5)
     front = measure.deposit_front(x, m, layer)
     assert front == pytest.approx(toe, abs=0.02)
+
+
+def test_packing_is_deterministic_and_cached(tmp_path, monkeypatch):
+    monkeypatch.setenv("GRANULAR_CACHE_DIR", str(tmp_path))
+    kw = dict(dim=2, L=0.15, H=0.1, r_min=0.008, seed=3)
+    a = C.pack_column(cache=False, **kw)
+    b = C.pack_column(cache=False, **kw)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+    c = C.pack_column(**kw)                              # computes and stores
+    assert len(list((tmp_path / "packings").glob("*.npz"))) == 1
+    d = C.pack_column(**kw)                              # loads
+    assert np.array_equal(c[0], a[0]) and np.array_equal(d[0], a[0])
+    assert not np.array_equal(C.pack_column(cache=False, **dict(kw, seed=4))[1][:5], a[1][:5])
+
+
+def test_a_dropped_ball_rests_where_it_first_touches():
+    """2D: a ball of radius r dropped at x = r beside a resting ball at (0, r) touches it
+    at height r + sqrt(3) r; it is kept only if its top is below the limit."""
+    from granular.scenes.topfill import drop_positions
+    r = 0.01
+    pos = np.array([[0.0, r]])
+    rad = np.array([r])
+    xy = np.array([[r], [5 * r]])
+    cand = np.array([r, r])
+    lo, hi = np.array([-1.0]), np.array([1.0])
+    p, kept = drop_positions(pos, rad, xy, cand, lo, hi, 10 * r, -1.0)
+    assert np.allclose(p[0], [r, r + math.sqrt(3) * r]) and np.allclose(p[1], [5 * r, r])
+    p, kept = drop_positions(pos, rad, xy, cand, lo, hi, 3.5 * r, -1.0)
+    assert len(kept) == 1 and np.allclose(p[0], [5 * r, r])   # the first sticks out
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_porosity_cuts_the_caps_above_the_column_top(dim):
+    r = 0.1
+    pos = np.full((1, dim), 0.5)
+    pos[0, -1] = 1.0                                     # centred on the top plane
+    half = 0.5 * (math.pi * r * r if dim == 2 else 4 / 3 * math.pi * r**3)
+    assert C.column_porosity(pos, np.array([r]), dim, 1.0, 1.0, width=1.0) == \
+        pytest.approx(1.0 - half)
+    pos[0, -1] = 0.5                                     # wholly inside
+    assert C.column_porosity(pos, np.array([r]), dim, 1.0, 1.0, width=1.0) == \
+        pytest.approx(1.0 - 2 * half)
