@@ -33,7 +33,7 @@ def run(case, dim, scale, seed, extra):
 
 def table():
     rows = {}
-    for path in sorted(glob.glob(os.path.join(OUT, "*.json"))):
+    for path in sorted(glob.glob(os.path.join(OUT, "case*.json"))):
         with open(path) as f:
             r = json.load(f)
         rows.setdefault((r["dim"], r["scale"], r.get("seed", 0)), []).append(r)
@@ -67,6 +67,25 @@ def table():
                   f"{r['energy_residual']:.1e} |")
 
 
+def liggghts_table():
+    """granular beside LIGGGHTS on the same collapse (benchmarks/liggghts_deposit.py)."""
+    paths = sorted(glob.glob(os.path.join(OUT, "liggghts_*.json")))
+    if not paths:
+        return
+    print("\n### granular and LIGGGHTS on the same 3D collapse\n")
+    print("| case | radii | seed | balls | H mm: granular / LIGGGHTS | L mm | angle ° | "
+          "sim s | wall s: granular / LIGGGHTS (MPI ranks) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for path in paths:
+        with open(path) as f:
+            r = json.load(f)
+        g = r["granular"]
+        print(f"| {r['case']} | x{r['scale']:g} | {r['seed']} | {r['particles']} | "
+              f"{g['height_mm']:.0f} / {r['height_mm']:.0f} | {g['length_mm']:.0f} / "
+              f"{r['length_mm']:.0f} | {g['angle_deg']:.1f} / {r['angle_deg']:.1f} | "
+              f"{r['sim_time_s']:.2f} | {g['wall_s']:.0f} / {r['wall_s']:.0f} ({r['ranks']}) |")
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--dim", type=int, default=2)
@@ -77,6 +96,7 @@ def main():
     args, extra = p.parse_known_args()
     if args.table:
         table()
+        liggghts_table()
         return
     os.makedirs(OUT, exist_ok=True)
     for c in [int(x) for x in args.cases.split(",")]:
