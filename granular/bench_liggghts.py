@@ -130,11 +130,10 @@ def deck_note(deck):
 def full_collapse(exe, args, model, cores, work):
     """Run the whole collapse in both engines; print both deposits."""
     from .scenes.collapse import run_collapse
-    print(f"\n  full collapse, {cores} cores each:")
+    print(f"\n  full collapse (granular on its default threads, LIGGGHTS on {cores} ranks):")
     rows = []
     for seed in args.seeds:
-        _, ours = run_collapse(case=args.case, dim=3, scale=args.scale, seed=seed, model=model,
-                               threads=cores)
+        _, ours = run_collapse(case=args.case, dim=3, scale=args.scale, seed=seed, model=model)
         deck, scene, info = liggghts.collapse_deck(
             os.path.join(work, f"full{seed}"), case=args.case, scale=args.scale, seed=seed,
             model=model, time=ours["sim_time_s"], processors=f"1 {cores} 1")

@@ -248,9 +248,13 @@ def collapse_deck(directory, case=1, scale=1.0, seed=0, model=None, steps=None, 
 
 
 def _run_segments(scene, dt, steps):
-    """``run`` commands split at wall removals, each removal an ``unfix``."""
-    removals = sorted((int(round(w.remove_at / dt)), i) for i, w in enumerate(scene.walls)
-                      if w.remove_at is not None)
+    """``run`` commands split at wall removals, each removal an ``unfix``.
+
+    granular takes a wall out at the first step that ends at or after ``remove_at``, so
+    its forces are gone from that step on: LIGGGHTS runs the steps before it with the wall.
+    """
+    removals = sorted((max(math.ceil(w.remove_at / dt - 1e-9) - 1, 0), i)
+                      for i, w in enumerate(scene.walls) if w.remove_at is not None)
     out, done = [], 0
     for step, i in removals:
         step = min(step, steps)

@@ -40,9 +40,10 @@ def test_deck_carries_the_model_walls_and_removal(tmp_path):
     assert "tangential history rolling_friction epsd2" in text
     assert "coefficientRollingFriction peratomtypepair 3 0.2" in text
     assert "timestep 1e-05" in text
-    # the gate is removed after 1000 steps, the run completes the 3000
+    # the gate goes at t = 0.01 s: granular's step 1000 (ending at 0.01 s) has no gate, so
+    # LIGGGHTS runs 999 steps with it, then the rest of the 3000 without
     runs = [line for line in text.splitlines() if line.startswith(("run", "unfix wall1"))]
-    assert runs == ["run 1000", "unfix wall1", "unfix wall1_mesh", "run 2000"]
+    assert runs == ["run 999", "unfix wall1", "unfix wall1_mesh", "run 2001"]
     assert os.path.exists(tmp_path / "meshes" / "wall0.stl")
     data = open(tmp_path / "data.granular").read()
     assert "18 atoms" in data and "3 atom types" in data
