@@ -3,7 +3,6 @@ is installed) that it runs the deck and agrees with granular on a hand-checkable
 import math
 import os
 import shutil
-import subprocess
 
 import numpy as np
 import pytest
@@ -107,8 +106,10 @@ def test_liggghts_runs_the_deck_and_agrees_on_resting_overlap(tmp_path):
     s.add_wall(gr.walls.box((0, 0, 0), (0.04, 0.04, 0.04)))
     model = gr.LinearModel(emod=1e6, kratio=1.0, fric=0.3, dp_nratio=0.7)
     deck = lg.write_deck(s, model, tmp_path, time=0.3)
-    subprocess.run([LIGGGHTS, "-in", os.path.basename(deck), "-echo", "none"], cwd=tmp_path,
-                   check=True, capture_output=True, timeout=300)
+    from granular.bench_liggghts import run_liggghts
+    seconds, log = run_liggghts(LIGGGHTS, deck, 1, timeout=300)
+    steps = sum(n for *_, n, _atoms in lg.loop_time(log))
+    assert seconds > 0 and steps == math.ceil(0.3 / gr.Simulation(s, model).dt - 1e-9)
     frame = lg.read_dump(tmp_path / "dump" / "granular.final.liggghts")[-1]
     m = rho * 4 / 3 * math.pi * r**3
     expected = m * 9.81 / model.normal_stiffness(r, dim=3)
