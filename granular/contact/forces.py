@@ -124,8 +124,7 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
                                V.scale(V.load(force_now, i, dim), 0.5 * dt / mass[i]))
                     v_sync = V.add(v_rel, V.scale(normal, V.dot(dv, normal)))
                 kn, ks = stiffness(radius[i], radius[j], law, dim)
-                m_eff = mass[i] * mass[j] / (mass[i] + mass[j]) if law[DP_N] + law[DP_S] > 0.0 \
-                    else 0.0
+                m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
                 old = V.load(shear, p, dim) if friction else V.ZERO
                 if friction and rotation and dim == 3:
                     old = twisted(old, normal, w_i, w_j, dt)

@@ -234,12 +234,6 @@ def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction, v_
     return force, shear_new, fn_spring, e_slip, e_dash
 
 
-@inline
-def damped(law):
-    """True when the law has a dashpot."""
-    return law[DP_N] > 0.0 or law[DP_S] > 0.0
-
-
 @njit
 def stiffness_of(r1, r2, law, dim):
     """(kn, ks) arrays for arrays of radii; ``r2 < 0`` marks ball-facet contacts."""
