@@ -12,13 +12,10 @@ import json
 import os
 import sys
 import tempfile
-import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
-from granular import liggghts  # noqa: E402
-from granular.bench_liggghts import find_liggghts, run_liggghts  # noqa: E402
-from granular.scenes.collapse import measure_deposit  # noqa: E402
+from granular.bench_liggghts import find_liggghts, liggghts_deposit  # noqa: E402
 
 
 def main():
@@ -32,16 +29,10 @@ def main():
     if exe is None:
         sys.exit("LIGGGHTS not found (apt-get install liggghts openmpi-bin)")
     work = tempfile.mkdtemp(prefix="liggghts-deposit-")
-    deck, scene, info = liggghts.collapse_deck(
-        work, case=ours["case"], scale=ours["scale"], seed=ours.get("seed", 0),
-        time=ours["sim_time_s"], processors=f"1 {args.ranks} 1")
-    t = time.perf_counter()
-    loop, _ = run_liggghts(exe, deck, args.ranks, timeout=6 * 3600)
-    wall = time.perf_counter() - t
-    frame = liggghts.read_dump(os.path.join(work, "dump", "granular.final.liggghts"))[-1]
-    dep = measure_deposit(liggghts.scene_from_frame(frame), info)
+    dep, n, loop, wall = liggghts_deposit(exe, work, ours["case"], ours["scale"],
+                                          ours.get("seed", 0), ours["sim_time_s"], args.ranks)
     out = dict(case=ours["case"], scale=ours["scale"], seed=ours.get("seed", 0),
-               particles=len(frame), sim_time_s=ours["sim_time_s"], ranks=args.ranks,
+               particles=n, sim_time_s=ours["sim_time_s"], ranks=args.ranks,
                loop_s=loop, wall_s=wall, height_mm=dep["height_mm"],
                length_mm=dep["length_mm"], angle_deg=dep["angle_deg"],
                granular=dict(height_mm=ours["height_mm"], length_mm=ours["length_mm"],

@@ -127,6 +127,20 @@ def deck_note(deck):
         return next(line for line in f if line.startswith("pair_style")).strip()
 
 
+def liggghts_deposit(exe, work, case, scale, seed, sim_time, ranks, model=None):
+    """Run a case's collapse in LIGGGHTS for ``sim_time`` [s] on ``ranks`` MPI ranks;
+    returns (its deposit measured with granular's tools, balls, LIGGGHTS loop seconds,
+    wall seconds)."""
+    deck, scene, info = liggghts.collapse_deck(work, case=case, scale=scale, seed=seed,
+                                               model=model, time=sim_time,
+                                               processors=f"1 {ranks} 1")
+    t = time.perf_counter()
+    loop, _ = run_liggghts(exe, deck, ranks, timeout=6 * 3600)
+    wall = time.perf_counter() - t
+    frame = liggghts.read_dump(os.path.join(work, "dump", "granular.final.liggghts"))[-1]
+    return measure_deposit(liggghts.scene_from_frame(frame), info), len(frame), loop, wall
+
+
 def full_collapse(exe, args, model, cores, work):
     """Run the whole collapse in both engines; print both deposits."""
     from .scenes.collapse import run_collapse
@@ -134,16 +148,10 @@ def full_collapse(exe, args, model, cores, work):
     rows = []
     for seed in args.seeds:
         _, ours = run_collapse(case=args.case, dim=3, scale=args.scale, seed=seed, model=model)
-        deck, scene, info = liggghts.collapse_deck(
-            os.path.join(work, f"full{seed}"), case=args.case, scale=args.scale, seed=seed,
-            model=model, time=ours["sim_time_s"], processors=f"1 {cores} 1")
-        t = time.perf_counter()
-        run_liggghts(exe, deck, cores, timeout=6 * 3600)
-        wall = time.perf_counter() - t
-        frame = liggghts.read_dump(os.path.join(os.path.dirname(deck), "dump",
-                                                "granular.final.liggghts"))[-1]
-        theirs = measure_deposit(liggghts.scene_from_frame(frame), info)
-        rows.append((seed, ours, theirs, wall, len(frame)))
+        theirs, n, _, wall = liggghts_deposit(exe, os.path.join(work, f"full{seed}"),
+                                              args.case, args.scale, seed,
+                                              ours["sim_time_s"], cores, model)
+        rows.append((seed, ours, theirs, wall, n))
     print(f"  {'seed':>4s} {'engine':>9s} {'balls':>6s} {'H mm':>6s} {'L mm':>6s} "
           f"{'angle':>6s} {'sim s':>6s} {'wall s':>7s}")
     for seed, ours, theirs, wall, n in rows:

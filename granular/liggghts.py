@@ -230,18 +230,19 @@ def collapse_deck(directory, case=1, scale=1.0, seed=0, model=None, steps=None, 
 
     Returns ``(deck_path, scene, info)`` (``info`` as :func:`column_scene`).
     """
-    from .scenes.collapse import CALIBRATED, column_scene, default_model
+    from .scenes.collapse import (CALIBRATED, baffle_clear_time, column_scene,
+                                  default_model, time_cap)
     scene, info = column_scene(case, 3, scale, length, height, seed)
     baffle = scene.walls[1]
     if baffle_speed:
-        clear = (info["H"] + 4 * float(scene.balls.radius.max())) / baffle_speed
+        clear = baffle_clear_time(info["H"], float(scene.balls.radius.max()), baffle_speed)
         scene.walls[1] = Wall(baffle.facets, velocity=(0.0, 0.0, float(baffle_speed)),
                               remove_at=clear, name=baffle.name)
     else:
         scene.walls[1] = Wall(baffle.facets, remove_at=0.0, name=baffle.name)
     model = model or default_model(**CALIBRATED)
     if steps is None and time is None:
-        time = 1.0 + 3.0 * math.sqrt(2.0 * info["H"] / 9.81)     # run_collapse's time cap
+        time = time_cap(info["H"])
     deck = write_deck(scene, model, directory, steps=steps, time=time, dump_every=dump_every,
                       processors=processors)
     return deck, scene, info

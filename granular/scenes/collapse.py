@@ -325,6 +325,18 @@ def deposit_at_rest(sim, info, rest_energy=0.01, front_layers=1.5):
     return bool(ke < rest_energy * scale)
 
 
+def time_cap(H):
+    """The collapse's time cap [s] for a column of height ``H`` [m]: 1 s plus three
+    free-fall times of the column."""
+    return 1.0 + 3.0 * math.sqrt(2.0 * H / 9.81)
+
+
+def baffle_clear_time(H, r_max, baffle_speed):
+    """When a baffle lifted at ``baffle_speed`` [m/s] clears the column (its height plus
+    four ball radii) and is taken out [s]."""
+    return (H + 4.0 * r_max) / baffle_speed
+
+
 def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, model=None,
                  local_damping=0.0, baffle_speed=None, max_time=None, check_every=0.05,
                  rest_energy=0.01, progress=False, rotation=True, threads=None, safety=0.5,
@@ -354,10 +366,11 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
     if not baffle_speed:
         sim.remove_wall(1)                                   # instant withdrawal
     else:
-        lift_time = (info["H"] + 4 * float(scene.balls.radius.max())) / baffle_speed
+        lift_time = baffle_clear_time(info["H"], float(scene.balls.radius.max()),
+                                      baffle_speed)
         sim.at(lift_time, lambda s: s.remove_wall(1))
     if max_time is None:
-        max_time = 1.0 + 3.0 * math.sqrt(2.0 * info["H"] / 9.81)
+        max_time = time_cap(info["H"])
     reason = "time cap"
     history = [_energy_row(sim)]
     bar = None
