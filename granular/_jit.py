@@ -44,9 +44,10 @@ numba.config.CACHE_DIR = CACHE_DIR
 
 njit = functools.partial(numba.njit, cache=True, error_model="numpy")
 pjit = functools.partial(numba.njit, cache=True, error_model="numpy", parallel=True)
-#: Small helpers called from kernels; LLVM inlines them (numba's IR-level
-#: ``inline='always'`` tripled compile times for no measured gain).
-inline = njit
+#: Small helpers and the contact laws called from kernels: marked for LLVM to inline
+#: (``forceinline``). Left to LLVM's own judgement the large laws stayed calls, which cost
+#: 10 % of the contact kernel; numba's IR-level ``inline='always'`` tripled compile times.
+inline = functools.partial(numba.njit, cache=True, error_model="numpy", forceinline=True)
 prange = numba.prange
 
 __all__ = ["njit", "pjit", "inline", "prange", "CACHE_DIR"]

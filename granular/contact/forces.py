@@ -37,10 +37,28 @@ def twisted(shear, normal, w_1, w_2, dt):
     about it, ((w_1 + w_2) / 2 . n) dt: PFC's second rotation of the shear force, so that
     a pair spinning rigidly about its line of centres carries its shear force along."""
     phi = 0.5 * V.dot(V.add(w_1, w_2), normal) * dt
-    c = math.cos(phi)
-    s = math.sin(phi)
-    return V.add(V.add(V.scale(shear, c), V.scale(V.cross(normal, shear), s)),
-                 V.scale(normal, V.dot(normal, shear) * (1.0 - c)))
+    s, one_minus_c = _sin_versin(phi)
+    return V.add(V.sub(shear, V.scale(shear, one_minus_c)),
+                 V.add(V.scale(V.cross(normal, shear), s),
+                       V.scale(normal, V.dot(normal, shear) * one_minus_c)))
+
+
+#: Below this angle [rad] :func:`_sin_versin` uses its series, whose first omitted terms
+#: (phi^9/9!, phi^8/8!) are under 1e-16 relative there: equal to libm's sin and cos.
+SERIES_ANGLE = 0.03
+
+
+@inline
+def _sin_versin(phi):
+    """(sin phi, 1 - cos phi). A step turns a contact by omega dt ~ 1e-4 rad, where the
+    Taylor series is exact to round-off and far cheaper than calls to sin and cos."""
+    if abs(phi) < SERIES_ANGLE:
+        p2 = phi * phi
+        s = phi * (1.0 - p2 * (1 / 6) * (1.0 - p2 * (1 / 20) * (1.0 - p2 * (1 / 42))))
+        vers = 0.5 * p2 * (1.0 - p2 * (1 / 12) * (1.0 - p2 * (1 / 30) * (1.0 - p2 * (1 / 56))))
+        return s, vers
+    half = math.sin(0.5 * phi)
+    return math.sin(phi), 2.0 * half * half         # 1 - cos without cancellation
 
 
 @inline
