@@ -26,9 +26,10 @@ def relative_velocity(v_1, w_1, v_2, w_2, normal, arm_1, arm_2):
     The contact point is ``arm_1`` from body 1's centre along ``normal`` and ``arm_2``
     from body 2's centre against it: v_rel = (v2 + w2 x (-arm_2 n)) - (v1 + w1 x (arm_1 n)).
     In 2D its tangential part is Eq. (6)'s V^s = (v2 - v1).t - w2 arm_2 - w1 arm_1.
+    Both spin terms share the normal: v_rel = v2 - v1 - (arm_1 w1 + arm_2 w2) x n.
     """
-    return V.sub(V.sub(v_2, V.cross(w_2, V.scale(normal, arm_2))),
-                 V.add(v_1, V.cross(w_1, V.scale(normal, arm_1))))
+    return V.sub(V.sub(v_2, v_1),
+                 V.cross(V.add(V.scale(w_1, arm_1), V.scale(w_2, arm_2)), normal))
 
 
 @inline
