@@ -54,8 +54,10 @@ def run_liggghts(exe, deck, ranks, timeout=3600):
     # (not "-screen none": LIGGGHTS 3.8 crashes reading an STL mesh without a screen)
     cmd = _mpi_command(exe, ranks) + ["-in", os.path.basename(deck), "-echo", "none",
                                       "-log", os.path.basename(log)]
-    proc = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, timeout=timeout)
-    text = open(log).read() if os.path.exists(log) else ""
+    # errors="replace": a crashing LIGGGHTS may print bytes that are not text
+    proc = subprocess.run(cmd, cwd=folder, capture_output=True, text=True, errors="replace",
+                          timeout=timeout)
+    text = open(log, errors="replace").read() if os.path.exists(log) else ""
     loops = liggghts.loop_time(text)
     if proc.returncode != 0 or not loops:
         tail = (text or proc.stdout + proc.stderr)[-2000:]

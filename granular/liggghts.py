@@ -195,11 +195,11 @@ def write_deck(scene, model, directory, *, dt=None, steps=None, time=None, skin=
     for i, w in enumerate(scene.walls):
         wid = _wall_id(i)
         lines.append(f"fix {wid}_mesh all mesh/surface file meshes/{wid}.stl type {WALL}")
-        lines.append(f"fix {wid} all wall/gran {gran} mesh n_meshes 1 meshes {wid}_mesh")
         v = w.velocity(0.0)
         if np.any(v != 0.0):
             lines.append(f"fix {wid}_move all move/mesh mesh {wid}_mesh linear "
                          + " ".join(f"{c:.10g}" for c in v))
+    lines += _wall_fix(gran, range(len(scene.walls)))
     lines.append(f"group mobile type {BALL}")
     lines.append(("fix integrate mobile nve/sphere" if scene.rotation
                   else "fix integrate mobile nve"))
@@ -212,7 +212,7 @@ def write_deck(scene, model, directory, *, dt=None, steps=None, time=None, skin=
     if dump_every:
         lines.append(f"dump balls all custom {int(dump_every)} dump/{name}.*.liggghts {columns}")
         lines.append(f"dump_modify balls sort id format {fmt}")
-    lines += _run_segments(scene, dt, steps)
+    lines += _run_segments(scene, dt, steps, gran)
     lines.append(f"write_dump all custom dump/{name}.final.liggghts {columns} "
                  f"modify sort id format {fmt}")
     deck = os.path.join(directory, f"in.{name}")
@@ -248,24 +248,44 @@ def collapse_deck(directory, case=1, scale=1.0, seed=0, model=None, steps=None, 
     return deck, scene, info
 
 
-def _run_segments(scene, dt, steps):
-    """``run`` commands split at wall removals, each removal an ``unfix``.
+def _wall_fix(gran, walls):
+    """The one ``fix walls ... wall/gran`` over the meshes of ``walls`` (LIGGGHTS 3.8
+    allows a single mesh wall fix: the contact history lives in it)."""
+    walls = list(walls)
+    if not walls:
+        return []
+    meshes = " ".join(f"{_wall_id(i)}_mesh" for i in walls)
+    return [f"fix walls all wall/gran {gran} mesh n_meshes {len(walls)} meshes {meshes}"]
+
+
+def _run_segments(scene, dt, steps, gran):
+    """``run`` commands split at wall removals.
 
     granular takes a wall out at the first step that ends at or after ``remove_at``, so
     its forces are gone from that step on: LIGGGHTS runs the steps before it with the wall.
+    A removal unfixes the wall fix and the wall's mesh and makes the wall fix again over
+    the meshes left; the contacts of those walls restart their shear history then (none
+    is lost for a withdrawal at t = 0).
     """
-    removals = sorted((max(math.ceil(w.remove_at / dt - 1e-9) - 1, 0), i)
-                      for i, w in enumerate(scene.walls) if w.remove_at is not None)
+    at = {}
+    for i, w in enumerate(scene.walls):
+        if w.remove_at is not None:
+            step = min(max(math.ceil(w.remove_at / dt - 1e-9) - 1, 0), steps)
+            at.setdefault(step, []).append(i)
+    active = list(range(len(scene.walls)))
     out, done = [], 0
-    for step, i in removals:
-        step = min(step, steps)
+    for step in sorted(at):
         if step > done:
             out.append(f"run {step - done}")
             done = step
-        wid = _wall_id(i)
-        if np.any(scene.walls[i].velocity(0.0) != 0.0):
-            out.append(f"unfix {wid}_move")
-        out += [f"unfix {wid}", f"unfix {wid}_mesh"]
+        out.append("unfix walls")
+        for i in at[step]:
+            wid = _wall_id(i)
+            if np.any(scene.walls[i].velocity(0.0) != 0.0):
+                out.append(f"unfix {wid}_move")
+            out.append(f"unfix {wid}_mesh")
+            active.remove(i)
+        out += _wall_fix(gran, active)
     if steps > done:
         out.append(f"run {steps - done}")
     return out

@@ -41,8 +41,12 @@ def test_deck_carries_the_model_walls_and_removal(tmp_path):
     assert "timestep 1e-05" in text
     # the gate goes at t = 0.01 s: granular's step 1000 (ending at 0.01 s) has no gate, so
     # LIGGGHTS runs 999 steps with it, then the rest of the 3000 without
-    runs = [line for line in text.splitlines() if line.startswith(("run", "unfix wall1"))]
-    assert runs == ["run 999", "unfix wall1", "unfix wall1_mesh", "run 2001"]
+    runs = [line for line in text.splitlines()
+            if line.startswith(("run", "unfix", "fix walls"))]
+    gran = "wall/gran model hooke/stiffness tangential history rolling_friction epsd2 mesh"
+    assert runs == [f"fix walls all {gran} n_meshes 2 meshes wall0_mesh wall1_mesh",
+                    "run 999", "unfix walls", "unfix wall1_mesh",
+                    f"fix walls all {gran} n_meshes 1 meshes wall0_mesh", "run 2001"]
     assert os.path.exists(tmp_path / "meshes" / "wall0.stl")
     data = open(tmp_path / "data.granular").read()
     assert "18 atoms" in data and "3 atom types" in data
@@ -94,6 +98,29 @@ def test_loop_time_is_parsed():
 
 
 LIGGGHTS = shutil.which("liggghts")
+
+
+@pytest.mark.skipif(LIGGGHTS is None, reason="LIGGGHTS not installed (apt-get install liggghts)")
+def test_liggghts_runs_two_walls_and_a_removal(tmp_path):
+    """LIGGGHTS 3.8 accepts a single mesh wall fix: the deck's walls share one, made again
+    over the walls left when the gate goes. A ball sent at 1 m/s towards the gate (no
+    gravity) bounces back from it if the gate stays, and passes if it went first."""
+    from granular.bench_liggghts import run_liggghts
+    model = gr.LinearModel(emod=1e6, kratio=1.0, fric=0.35)
+    ends = {}
+    for remove_at in (0.005, 0.05):                  # the ball reaches the gate at 0.0105 s
+        s = gr.Scene(dim=3, gravity=(0.0, 0.0, 0.0))
+        s.add_balls([[0.015, 0.015, 0.02]], radius=0.0045, density=1600.0,
+                    vel=[[1.0, 0.0, 0.0]])
+        s.add_wall(gr.walls.box((0, 0, 0), (0.1, 0.03, 0.04)))
+        s.add_wall(gr.walls.baffle(0.03, (0.0, 0.0), (0.03, 0.04), remove_at=remove_at))
+        folder = tmp_path / f"gate_{remove_at}"
+        deck = lg.write_deck(s, model, folder, dt=2e-5, steps=2000)
+        _, log = run_liggghts(LIGGGHTS, deck, 1, timeout=300)
+        assert sum(n for *_, n, _atoms in lg.loop_time(log)) == 2000
+        ends[remove_at] = lg.read_dump(folder / "dump" / "granular.final.liggghts")[-1]["x"][0]
+    assert ends[0.005] == pytest.approx(0.015 + 1.0 * 0.04, abs=1e-6), "passed the open gate"
+    assert ends[0.05] < 0.03 - 0.0045, "did not bounce off the gate"
 
 
 @pytest.mark.skipif(LIGGGHTS is None, reason="LIGGGHTS not installed (apt-get install liggghts)")
