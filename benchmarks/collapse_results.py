@@ -74,15 +74,17 @@ def liggghts_table():
         return
     print("\n### granular and LIGGGHTS on the same 3D collapse\n")
     print("| case | radii | seed | balls | H mm: granular / LIGGGHTS | L mm | angle ° | "
-          "sim s | wall s: granular / LIGGGHTS (MPI ranks) |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "baffle 2 H mm | sim s | wall s: granular / LIGGGHTS (MPI ranks) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for path in paths:
         with open(path) as f:
             r = json.load(f)
         g = r["granular"]
+        b2 = (f"{g['baffle2_height_mm']:.0f} / {r['baffle2_height_mm']:.0f}"
+              if "baffle2_height_mm" in r else "-")
         print(f"| {r['case']} | x{r['scale']:g} | {r['seed']} | {r['particles']} | "
               f"{g['height_mm']:.0f} / {r['height_mm']:.0f} | {g['length_mm']:.0f} / "
-              f"{r['length_mm']:.0f} | {g['angle_deg']:.1f} / {r['angle_deg']:.1f} | "
+              f"{r['length_mm']:.0f} | {g['angle_deg']:.1f} / {r['angle_deg']:.1f} | {b2} | "
               f"{r['sim_time_s']:.2f} | {g['wall_s']:.0f} / {r['wall_s']:.0f} ({r['ranks']}) |")
 
 

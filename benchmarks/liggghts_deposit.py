@@ -10,6 +10,7 @@ deposit with granular's tools. Writes docs/results/liggghts_<record name>.json.
 import argparse
 import json
 import os
+import shutil
 import sys
 import tempfile
 
@@ -17,26 +18,35 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
 from granular.bench_liggghts import find_liggghts, liggghts_deposit  # noqa: E402
 
+#: The deposit figures compared (the baffle-2 ones exist for cases 5-6 only).
+MEASURES = ("height_mm", "length_mm", "angle_deg", "baffle2_height_mm", "baffle2_angle_deg")
+
 
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("record")
     p.add_argument("--ranks", type=int, default=2)
+    p.add_argument("--keep", metavar="DIR", help="run in DIR and keep the deck and dumps "
+                   "(default: a temporary folder, removed)")
     args = p.parse_args()
     with open(args.record) as f:
         ours = json.load(f)
     exe = find_liggghts()
     if exe is None:
         sys.exit("LIGGGHTS not found (apt-get install liggghts openmpi-bin)")
-    work = tempfile.mkdtemp(prefix="liggghts-deposit-")
-    dep, n, loop, wall = liggghts_deposit(exe, work, ours["case"], ours["scale"],
-                                          ours.get("seed", 0), ours["sim_time_s"], args.ranks)
+    work = args.keep or tempfile.mkdtemp(prefix="liggghts-deposit-")
+    try:
+        dep, n, loop, wall = liggghts_deposit(exe, work, ours["case"], ours["scale"],
+                                              ours.get("seed", 0), ours["sim_time_s"],
+                                              args.ranks)
+    finally:
+        if not args.keep:
+            shutil.rmtree(work, ignore_errors=True)
+    keys = [k for k in MEASURES if dep.get(k) is not None]
     out = dict(case=ours["case"], scale=ours["scale"], seed=ours.get("seed", 0),
                particles=n, sim_time_s=ours["sim_time_s"], ranks=args.ranks,
-               loop_s=loop, wall_s=wall, height_mm=dep["height_mm"],
-               length_mm=dep["length_mm"], angle_deg=dep["angle_deg"],
-               granular=dict(height_mm=ours["height_mm"], length_mm=ours["length_mm"],
-                             angle_deg=ours["angle_deg"], wall_s=ours["wall_s"]))
+               loop_s=loop, wall_s=wall, **{k: dep[k] for k in keys},
+               granular=dict(**{k: ours[k] for k in keys}, wall_s=ours["wall_s"]))
     name = os.path.basename(args.record)
     path = os.path.join(os.path.dirname(args.record), "liggghts_" + name)
     with open(path, "w") as f:
