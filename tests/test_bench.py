@@ -22,3 +22,28 @@ def test_tiled_pile_is_the_same_packing_at_rest(dim=2):
     big.run(steps=200)
     speed = np.abs(big.balls.vel).max()
     assert speed < 0.05, f"the tiled pile moved at {speed} m/s: the copies overlap"
+
+
+def test_kernel_profile_times_the_simulations_own_kernel():
+    """benchmarks/kernel_profile.py calls the contact kernel with the Simulation's own
+    arrays: the same call gives the forces the Simulation computes; every variant runs."""
+    import importlib.util
+    import pathlib
+
+    from granular import LinearModel
+    from granular.contact.forces import ball_ball_kernel
+    path = pathlib.Path(__file__).parents[1] / "benchmarks" / "kernel_profile.py"
+    spec = importlib.util.spec_from_file_location("kernel_profile", path)
+    kp = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(kp)
+    model = LinearModel(emod=1e6, kratio=1.0, fric=0.35, dp_nratio=0.45, rr_fric=0.5)
+    sim = bench.clone(bench.settled(3, 150), model=model)
+    sim.run(steps=20)
+    args = list(kp.kernel_args(sim))
+    args[12] = sim.law
+    ball_ball_kernel(3, True, True, True)(*args)
+    sim._contact_forces()
+    assert np.abs(sim._own_force).max() > 0
+    assert np.array_equal(args[16], sim._own_force) and np.array_equal(args[10], sim._shear)
+    for _label, variant, rotation in kp.variants(model):
+        assert kp.time_kernel(sim, variant, rotation, 1) > 0
