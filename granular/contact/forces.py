@@ -45,7 +45,7 @@ def twisted(shear, normal, w_1, w_2, dt):
 
 
 #: Below this angle [rad] :func:`_sin_versin` uses its series, whose first omitted terms
-#: (phi^9/9!, phi^8/8!) are under 1e-16 relative there: equal to libm's sin and cos.
+#: (phi^9/9! and phi^10/10!) are under 1e-17 relative there: equal to libm's sin and cos.
 SERIES_ANGLE = 0.03
 
 
