@@ -75,12 +75,13 @@ def stage_profile(sim, steps):
 
 
 def kernel_args(sim):
-    b = sim.balls
-    row_start, pair_j, _, _ = sim._pairs
-    return (b.pos, b.vel, b.angular, b.radius, b.mass, b.inertia, b.force, b.torque_angular,
-            row_start, pair_j, sim._shear.copy(), sim._roll.copy(), None, sim.dt,
-            sim._pair_force.copy(), sim._torque_j.copy(), sim._own_force.copy(),
-            sim._own_torque.copy())
+    """The Simulation's own ball-ball kernel arguments, with copies of the arrays the
+    kernel writes (so timing it leaves the Simulation as it was)."""
+    args = list(sim._ball_ball_args(sim.dt))
+    for k in (10, 11, 14, 15, 16, 17):              # shear, roll and the force buffers
+        args[k] = args[k].copy()
+    args[12] = None                                  # the law: set per variant
+    return tuple(args)
 
 
 def variants(model):

@@ -310,14 +310,18 @@ class Simulation:
                 or self._stale):
             self._build_neighbours()
 
+    def _ball_ball_args(self, dt):
+        """The ball-ball kernel's arguments, in its order (benchmarks call it with them)."""
+        b = self.balls
+        row_start, pair_j, _, _ = self._pairs
+        return (b.pos, b.vel, b.angular, b.radius, b.mass, b.inertia, b.force,
+                b.torque_angular, row_start, pair_j, self._shear, self._roll, self.law, dt,
+                self._pair_force, self._torque_j, self._own_force, self._own_torque)
+
     def _contact_forces(self, dt=None):
         dt = self.dt if dt is None else dt
         b = self.balls
-        row_start, pair_j, _, _ = self._pairs
-        strain, slip, dash, worst = self._ball_ball(
-            b.pos, b.vel, b.angular, b.radius, b.mass, b.inertia, b.force, b.torque_angular,
-            row_start, pair_j, self._shear, self._roll,
-            self.law, dt, self._pair_force, self._torque_j, self._own_force, self._own_torque)
+        strain, slip, dash, worst = self._ball_ball(*self._ball_ball_args(dt))
         power = 0.0
         if self.n_facets:
             wall_start, wall_facet = self._facet_rows
