@@ -47,3 +47,28 @@ def test_kernel_profile_times_the_simulations_own_kernel():
     assert np.array_equal(args[16], sim._own_force) and np.array_equal(args[10], sim._shear)
     for _label, variant, rotation in kp.variants(model):
         assert kp.time_kernel(sim, variant, rotation, 1) > 0
+
+
+def test_adopt_packing_puts_a_saved_packing_where_the_case_finds_it(tmp_path, monkeypatch):
+    """benchmarks/adopt_packing.py: the case's scene is built from the saved balls, and a
+    packing of the wrong dimension is refused."""
+    import importlib.util
+    import pathlib
+
+    from granular.scenes import collapse as C
+    monkeypatch.setenv("GRANULAR_CACHE_DIR", str(tmp_path))
+    path = pathlib.Path(__file__).parents[1] / "benchmarks" / "adopt_packing.py"
+    spec = importlib.util.spec_from_file_location("adopt_packing", path)
+    ap = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ap)
+    rng = np.random.default_rng(0)
+    pos = rng.uniform(0.01, 0.19, size=(40, 2))
+    radius = rng.uniform(0.008, 0.01, size=40)
+    saved = tmp_path / "saved.npz"
+    np.savez(saved, pos=pos, radius=radius)
+    ap.main(["1", "2", "2", "0", str(saved)])
+    scene, info = C.column_scene(case=1, dim=2, scale=2.0)
+    assert info["particles"] == 40
+    assert np.array_equal(scene.balls.pos, pos)
+    with pytest.raises(SystemExit, match="expected"):
+        ap.main(["1", "3", "2", "0", str(saved)])
