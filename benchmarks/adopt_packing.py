@@ -4,9 +4,9 @@
 
 A packing is cached under a name made of its arguments and of the source of the code
 that makes it (granular.scenes.collapse.pack_column), so any change to that code makes
-`granular collapse` pack the column anew. A full-size 3D packing of cases 3 and 6 (about
-77,000 spheres) takes over 90 minutes on 2 cores; this copies one made by an earlier
-commit (docs/results/packings/) into the current code's cache slot, so that the runs of
+`granular collapse` pack the column anew. The full-size 3D packing of cases 3 and 6
+(78,922 spheres) took 115 minutes on 2 cores; this copies one made by an earlier commit
+(benchmarks/packings/) into the current code's cache slot, so that the runs of
 docs/results.md can be repeated without packing again. The results then come from that
 commit's packing and the current code's collapse.
 """
