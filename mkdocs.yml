@@ -83,6 +83,7 @@ nav:
   - Getting started: getting-started.md
   - Concepts:
       - The explicit cycle: concepts/cycle.md
+      - The engine's layout: concepts/engine.md
       - The linear contact model: concepts/contact-model.md
       - 2D and 3D: concepts/dimensions.md
       - Units: concepts/units.md

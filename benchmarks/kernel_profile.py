@@ -31,9 +31,11 @@ from granular import LinearModel, Simulation  # noqa: E402
 from granular.contact.forces import ball_ball_kernel  # noqa: E402
 from granular.scenes.collapse import CALIBRATED, column_scene, default_model  # noqa: E402
 
-STAGES = ("_law_of_motion", "_advance_time", "_detect_contacts", "_contact_forces",
-          "_check_overlap")
-KERNELS = ("_ball_ball", "_ball_facet", "_gather", "_kick", "_drift", "_build_neighbours")
+#: The stages of ``Simulation.cycle`` (Fig. 1) and, inside them, the kernels and the rebuild.
+STAGES = ("half_kick_and_drift", "advance_time", "update_neighbours", "contact_forces",
+          "complete_velocities", "check_overlap")
+KERNELS = ("forces.ball_ball", "forces.ball_facet", "motion.gather", "motion.kick",
+           "motion.drift", "rebuild_neighbours")
 
 
 def column(case, scale, seed, warm):
@@ -59,29 +61,41 @@ def stage_profile(sim, steps):
             return out
         return wrapper
 
-    saved = {name: getattr(sim, name) for name in STAGES + KERNELS}
+    def owner(name):
+        *path, attr = name.split(".")
+        obj = sim
+        for part in path:
+            obj = getattr(obj, part)
+        return obj, attr
+
+    saved = {name: getattr(*owner(name)) for name in STAGES + KERNELS}
     for name, fn in saved.items():
-        setattr(sim, name, timed(name, fn))
+        setattr(*owner(name), timed(name, fn))
     t = time.perf_counter()
     try:
         for _ in range(steps):
             sim.cycle()
     finally:
         for name, fn in saved.items():
-            setattr(sim, name, fn)
+            setattr(*owner(name), fn)
     total = time.perf_counter() - t
     scale = 1e9 / (steps * len(sim.balls))
     return {"cycle": total * scale, **{k: v * scale for k, v in spent.items()}}
 
 
-def kernel_args(sim):
-    """The Simulation's own ball-ball kernel arguments, with copies of the arrays the
-    kernel writes (so timing it leaves the Simulation as it was)."""
-    args = list(sim._ball_ball_args(sim.dt))
-    for k in (10, 11, 14, 15, 16, 17):              # shear, roll and the force buffers
-        args[k] = args[k].copy()
-    args[12] = None                                  # the law: set per variant
-    return tuple(args)
+def kernel_args(sim, model=None, rotation=True):
+    """The Simulation's own ball-ball kernel arguments ``(balls, pairs, law, dt)`` for a
+    variant ``model``, with copies of the arrays the kernel writes (so timing it leaves
+    the Simulation as it was); the history keeps the columns the variant's law declares."""
+    model = model or sim.model
+    pairs = sim.ball_contacts.arrays
+    width = sum(w for _, w in model.history_columns(sim.dim))
+    pairs = pairs._replace(
+        history=pairs.history[:, :width].copy(), force=pairs.force.copy(),
+        torque_other=pairs.torque_other.copy() if rotation else pairs.torque_other[:0],
+        own_force=pairs.own_force.copy(),
+        own_torque=pairs.own_torque.copy() if rotation else pairs.own_torque[:0])
+    return sim.balls.arrays(), pairs, model.params(), sim.dt
 
 
 def variants(model):
@@ -99,22 +113,15 @@ def variants(model):
 
 
 def time_kernel(sim, model, rotation, calls):
-    kernel = ball_ball_kernel(3, model.friction, rotation, model.rolling)
-    args = list(kernel_args(sim))
-    args[12] = model.params()
-    if not model.friction:
-        args[10] = args[10][:0]
-    if not (model.rolling and rotation):
-        args[11] = args[11][:0]
+    kernel = ball_ball_kernel(3, model.friction, rotation, model.rolling and rotation)
     if not rotation:
-        args[15] = args[15][:0]
-        args[17] = args[17][:0]
-    shear0, roll0 = args[10].copy(), args[11].copy()
+        model = model.replace(rr_fric=0.0)
+    args = kernel_args(sim, model, rotation)
+    history0 = args[1].history.copy()
     kernel(*args)                                    # compile or load
     t = time.perf_counter()
     for _ in range(calls):
-        args[10][:] = shear0                          # the same state every call
-        args[11][:] = roll0
+        args[1].history[:] = history0                 # the same state every call
         kernel(*args)
     return (time.perf_counter() - t) / calls / len(sim.balls) * 1e9
 
@@ -133,7 +140,7 @@ def main():
     sim = column(args.case, args.scale, args.seed, args.warm)
     n = len(sim.balls)
     print(f"kernel_profile: case {args.case} column, {n} spheres (radii x{args.scale:g}, "
-          f"seed {args.seed}), {sim._pairs[1].size / n:.2f} candidate pairs per ball, "
+          f"seed {args.seed}), {len(sim.contacts.ball_ball) / n:.2f} candidate pairs per ball, "
           f"1 thread, dt {sim.dt:.3g} s")
     runs = [stage_profile(sim, args.steps) for _ in range(args.repeats)]
     print(f"\nstage profile, ns per ball-step ({args.repeats} runs of {args.steps} cycles):")

@@ -6,7 +6,7 @@ Inside kernels a vector is a 3-tuple ``(x, y, z)`` of floats: in 2D the third co
 fold the zero components away, so the 2D code does 2D work.
 
 2D conventions (PFC2D): discs of unit thickness, tangent ``t = (-n2, n1)``,
-``omega x r = omega (-r2, r1)``, moment ``M3 = r1 F2 - r2 F1`` (Eq. 10).
+``omega x r = omega (-r2, r1)``, moment ``M3 = r1 F2 - r2 F1`` (Eq. (10)).
 """
 import math
 
@@ -30,7 +30,7 @@ def ball_volume(radius, dim):
 
 
 def inertia_factor(dim):
-    """beta in I = beta m R^2 (Eq. 14): 1/2 for a disc, 2/5 for a sphere."""
+    """beta in I = beta m R^2 (Eq. (14)): 1/2 for a disc, 2/5 for a sphere."""
     return 0.5 if dim == 2 else 0.4
 
 

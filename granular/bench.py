@@ -150,7 +150,7 @@ def main(args):
         t = time.perf_counter()
         sim = settled(dim, args.n)
         settle_s = time.perf_counter() - t
-        n_pairs = sim._pairs[1].shape[0]
+        n_pairs = len(sim.contacts.ball_ball)
         print(f"\n{dim}D settled pile: {len(sim.balls)} balls, {n_pairs} candidate pairs, "
               f"dt {sim.dt:.3g} s, settled in {settle_s:.1f} s ({sim.steps} steps)")
         rates = {t: [] for t in threads}
@@ -165,15 +165,13 @@ def main(args):
                   f"x{med / base:.2f} vs {threads[0]} thread(s)")
         tracemalloc.start()
         sim.run(steps=20)
-        sim._build_neighbours()
+        sim.rebuild_neighbours()
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
         state = sum(getattr(sim.balls, k).nbytes for k in ("pos", "vel", "angular", "radius",
                                                             "density", "mass", "inertia",
                                                             "force", "torque_angular"))
-        arrays = state + sum(a.nbytes for a in (sim._pair_force, sim._shear, sim._roll,
-                                                sim._torque_j, sim._own_force,
-                                                sim._own_torque, *sim._pairs))
+        arrays = state + sum(a.nbytes for a in sim.ball_contacts.arrays)
         print(f"  memory: {arrays / len(sim.balls):.0f} bytes/ball in state and pair arrays, "
               f"peak {peak / len(sim.balls):.0f} bytes/ball allocated during a rebuild")
         if not args.skip_features:

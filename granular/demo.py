@@ -29,7 +29,7 @@ def pour_demo(dim=2, n=800, seed=0, figure="demo.png", sim_time=1.0, progress=Fa
         fig = Figure(figsize=(7, 5))
         ax = fig.subplots()
         plot_balls(sim.balls.pos, sim.balls.radius, color=disp * 1e3, ax=ax,
-                   walls=[sim.facets], label="displacement [mm]")
+                   walls=[sim.walls.facets], label="displacement [mm]")
         ax.set_title(f"{len(sim.balls)} {'discs' if dim == 2 else 'spheres'} poured into a "
                      f"box, t = {sim.time:.2f} s")
         fig.tight_layout()

@@ -7,7 +7,7 @@ of the balls (``atom_style granular``), one STL mesh per wall, the linear model 
 model resists rolling), gravity, the same timestep and Verlet skin, wall velocities
 (``move/mesh``) and wall removals (``unfix`` at the step of ``remove_at``).
 
-How our linear model (Eqs. 4-9) maps onto ``hooke/stiffness``:
+How our linear model (Eq. (4)–Eq. (9)) maps onto ``hooke/stiffness``:
 
 * ``kn``, ``kt`` are per atom-type pair in LIGGGHTS (type 1 balls, type 2 walls, type 3
   fixed balls). With the deformability rule our stiffness depends on the radii, so the deck
@@ -30,7 +30,6 @@ import os
 import numpy as np
 
 from . import _vec
-from .contact.linear import stiffness_of
 from .errors import InputError
 from .scene import Scene
 from .timestep import critical_timestep
@@ -51,11 +50,10 @@ def contact_properties(scene, model):
     b = scene.balls
     r = float(np.mean(b.radius))
     m = float(np.mean(b.mass))
-    law = model.params()
-    kn_bb, kt_bb = (float(v[0]) for v in stiffness_of(np.array([r]), np.array([r]), law, 3))
-    kn_bw, kt_bw = (float(v[0]) for v in stiffness_of(np.array([r]), np.array([-1.0]), law, 3))
+    kn_bb, kt_bb = (float(v[0]) for v in model.stiffness(np.array([r]), np.array([r]), 3))
+    kn_bw, kt_bw = (float(v[0]) for v in model.stiffness(np.array([r]), np.array([-1.0]), 3))
     lo, hi = float(b.radius.min()), float(b.radius.max())
-    corners = stiffness_of(np.array([lo, hi, lo]), np.array([lo, hi, hi]), law, 3)[0]
+    corners = model.stiffness(np.array([lo, hi, lo]), np.array([lo, hi, hi]), 3)[0]
     kn_range = (float(corners.min()) / kn_bb, float(corners.max()) / kn_bb)
     walls = np.zeros((3, 3), dtype=bool)
     walls[WALL - 1, :] = walls[:, WALL - 1] = True

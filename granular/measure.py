@@ -20,6 +20,8 @@ import math
 
 import numpy as np
 
+from ._vec import ball_volume
+
 
 def profile(pos, radius, bin_width, x_max, width_bins=1, y_range=None):
     """Surface profile: bin centres x [m] and heights h [m] (0 where a bin is empty)."""
@@ -53,10 +55,9 @@ def layer_mass_per_length(radius, density, dim, width=None):
     across ``width`` [m]: (width / 2R) spheres per 2R of length.
     """
     r = float(np.mean(radius))
-    rho = float(np.mean(density))
-    if dim == 2:
-        return rho * math.pi * r * r / (2.0 * r)
-    return rho * 4.0 / 3.0 * math.pi * r**3 * (width / (2.0 * r)) / (2.0 * r)
+    mass = float(np.mean(density)) * float(ball_volume(r, dim))
+    per_length = 1 if dim == 2 else width / (2.0 * r)          # balls side by side
+    return mass * per_length / (2.0 * r)
 
 
 def deposit_front(x, m_per_length, layer, front_layers=1.5, smooth=3):

@@ -1,15 +1,15 @@
-"""The law of motion, Eqs. (11)-(14), integrated by centred differences.
+"""The law of motion, Eq. (11)–Eq. (14), integrated by centred differences.
 
 Written in velocity-Verlet form, which is the same scheme as PFC's leapfrog (identical
 positions) but keeps velocities synchronised with positions at the end of every cycle::
 
-    v(t + dt/2) = v(t) + a(t) dt/2          first half kick   (Eqs. 11, 13/14)
+    v(t + dt/2) = v(t) + a(t) dt/2          first half kick   (Eq. (11), Eq. (13), Eq. (14))
     x(t + dt)   = x(t) + v(t + dt/2) dt     drift
     ... contact detection and forces at x(t + dt) ...
     v(t + dt)   = v(t + dt/2) + a(t + dt) dt/2   second half kick
 
-Translation (Eq. 11): m a = F + m g. Rotation (Eq. 12-14): balls have isotropic inertia
-I = beta m R^2 (beta = 1/2 disc, 2/5 sphere), so Euler's equations (Eq. 13) lose their
+Translation (Eq. (11)): m a = F + m g. Rotation (Eq. (12)–Eq. (14)): balls have isotropic inertia
+I = beta m R^2 (beta = 1/2 disc, 2/5 sphere), so Euler's equations (Eq. (13)) lose their
 gyroscopic terms and reduce to I dw/dt = M in both dimensions.
 
 Local damping (PFC): each force component gets ``-alpha |F_k| sign(v_k)``.
@@ -17,8 +17,11 @@ Local damping (PFC): each force component gets ``-alpha |F_k| sign(v_k)``.
 import functools
 import math
 
+import numpy as np
+
 from . import _vec as V
 from ._jit import inline, pjit, prange
+from .errors import StabilityError
 
 
 @inline
@@ -34,8 +37,8 @@ def motion_kernels(dim, rotation):
     """Compiled ``(gather, kick, drift)`` kernels for one dimension.
 
     ``gather`` sums the pair and facet forces on each ball into ``force``/``torque``
-    (Eq. 10, one body owns each sum, so the parallel loop has no races) and adds gravity.
-    ``kick`` advances velocities by ``a dt_kick`` (Eqs. 11-14), returning the energy taken
+    (Eq. (10), one body owns each sum, so the parallel loop has no races) and adds gravity.
+    ``kick`` advances velocities by ``a dt_kick`` (Eq. (11)–Eq. (14)), returning the energy taken
     by local damping and the work of fixity constraints [J], and a bound on the next
     step's length relative to each radius. ``drift`` moves the balls and
     returns the largest displacement since the last neighbour build [m] (inf on NaN) and
@@ -43,8 +46,10 @@ def motion_kernels(dim, rotation):
     """
 
     @pjit
-    def gather(mass, gravity, own_force, own_torque, other_start, other_pair, wall_start,
-               pair_force, torque_j, wall_force, wall_torque, force, torque):
+    def gather(balls, gravity, pairs, facets):
+        _, _, _, _, mass, _, _, force, torque = balls      # unpacked: see contact.forces
+        _, _, _, pair_force, torque_j, own_force, own_torque, other_start, other_pair = pairs
+        wall_start, _, _, _, _, _, wall_force, wall_torque = facets
         n = force.shape[0]
         g = V.load(gravity.reshape(1, gravity.shape[0]), 0, dim)
         for i in prange(n):
@@ -65,7 +70,8 @@ def motion_kernels(dim, rotation):
                 V.store_angular(torque, i, m, dim)
 
     @pjit
-    def kick(vel, omega, mass, inertia, radius, fixed, force, torque, alpha, dt_kick, dt_full):
+    def kick(balls, alpha, dt_kick, dt_full):
+        _, vel, omega, radius, mass, inertia, fixed, force, torque = balls
         n = vel.shape[0]
         damping_loss = 0.0
         fixity_work = 0.0
@@ -92,7 +98,7 @@ def motion_kernels(dim, rotation):
                 v_mid = V.scale(V.add(v, v_new), 0.5)
                 loss -= V.dot(V.sub(fd, f), v_mid) * dt_kick
             if rotation:
-                w_new = V.add(w, V.scale(md, dt_kick / inertia[i]))  # Eqs. (12)-(14)
+                w_new = V.add(w, V.scale(md, dt_kick / inertia[i]))  # Eq. (12)–Eq. (14)
                 V.store_angular(omega, i, w_new, dim)
                 if alpha > 0.0:
                     w_mid = V.scale(V.add(w, w_new), 0.5)
@@ -105,7 +111,8 @@ def motion_kernels(dim, rotation):
         return damping_loss, fixity_work, step
 
     @pjit
-    def drift(pos, vel, radius, pos_at_build, dt):
+    def drift(balls, pos_at_build, dt):
+        pos, vel, _, radius, _, _, _, _, _ = balls
         n = pos.shape[0]
         moved2 = 0.0
         step = 0.0
@@ -122,3 +129,52 @@ def motion_kernels(dim, rotation):
         return math.sqrt(moved2), step
 
     return gather, kick, drift
+
+
+class LawOfMotion:
+    """The law of motion as two stages of the cycle: Eq. (11)–Eq. (14) by velocity Verlet.
+
+    :meth:`half_kick_and_drift` gives v(t + dt/2) and x(t + dt); :meth:`complete` gathers
+    the contact forces at x(t + dt) and gives v(t + dt). Before a step, the step's length
+    is bounded from v and F (``max_step``, a fraction of each radius): a step that could
+    tunnel through a contact is refused with the state kept.
+    """
+
+    def __init__(self, dim, rotation, local_damping, max_step):
+        self.gather, self.kick, self.drift = motion_kernels(dim, rotation)
+        self.local_damping = local_damping
+        self.max_step = max_step
+        #: Bound on the next step's length / radius, from the last kick.
+        self.next_step = 0.0
+
+    def half_kick_and_drift(self, balls, pos_at_build, dt, time, ledger):
+        """v(t + dt/2), x(t + dt). Returns the largest displacement since the last
+        neighbour build [m]."""
+        if self.next_step > self.max_step:
+            i = int(np.argmax(np.linalg.norm(balls.vel, axis=1) / balls.radius))
+            raise StabilityError(
+                f"t={time:.6g} s: the next step would move ball {i} by "
+                f"{self.next_step:.2f} of its radius (limit {self.max_step}); contacts "
+                f"could be missed or tunnelled. Reduce dt (now {dt:.3g} s) or the speeds; "
+                "the state is kept at this time.")
+        arrays = balls.arrays()
+        self._kick_half(arrays, dt, ledger)
+        moved, _ = self.drift(arrays, pos_at_build, dt)
+        return moved
+
+    def complete(self, balls, gravity, pairs, facets, dt, ledger):
+        """F(t + dt) gathered per body with gravity (Eq. (10), Eq. (11)), then v(t + dt)."""
+        arrays = balls.arrays()
+        self.gather(arrays, gravity, pairs, facets)
+        self._kick_half(arrays, dt, ledger)
+
+    def _kick_half(self, arrays, dt, ledger):
+        loss, work, self.next_step = self.kick(arrays, self.local_damping, 0.5 * dt, dt)
+        ledger.book_motion(loss, work)
+
+    def step_bound(self, balls, dt):
+        """Bound on the next step's length / radius from v and F now (as the kick does)."""
+        accel = np.linalg.norm(balls.force, axis=1) / balls.mass
+        accel[balls.fixed] = 0.0
+        speed = np.linalg.norm(balls.vel, axis=1)
+        return float(np.max((speed + 0.5 * dt * accel) * dt / balls.radius))

@@ -271,3 +271,43 @@ def brute_force_pairs(pos, radius, skin):
                 out_i.append(i)
                 out_j.append(j)
     return np.array(out_i, dtype=np.int64), np.array(out_j, dtype=np.int64)
+
+
+class UpdateNeighbours:
+    """The neighbour stage of the cycle: rebuild the candidate lists when some ball may
+    have used up half the skin since the last build (two balls closing by the whole
+    skin), or a wall moved far enough, or the walls changed.
+
+    Attributes
+    ----------
+    skin : float [m]
+    moved : float [m]
+        The largest displacement of a ball since the last build (set by the drift).
+    stale : bool
+        Set when the walls change (a removal): the next cycle rebuilds.
+    pos_at_build : (n, dim) [m]
+    rebuilds : int
+    """
+
+    def __init__(self, skin):
+        self.skin = skin
+        self.moved = 0.0
+        self.stale = False
+        self.pos_at_build = None
+        self.rebuilds = 0
+
+    def due(self, wall_moved):
+        """True when the lists must be rebuilt before the next forces."""
+        return (2.0 * self.moved > self.skin or self.moved + wall_moved > self.skin
+                or self.stale)
+
+    def rebuild(self, balls, ball_contacts, facet_contacts, walls):
+        """New candidates for both kinds of contact, history carried over."""
+        ball_contacts.rebuild(balls.pos, balls.radius, self.skin)
+        facet_contacts.rebuild(balls.pos, balls.radius, self.skin, walls.facets,
+                               walls.facet_on)
+        self.pos_at_build = balls.pos.copy()
+        self.moved = 0.0
+        walls.moved = 0.0
+        self.stale = False
+        self.rebuilds += 1

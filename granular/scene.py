@@ -4,11 +4,17 @@ Every input is checked when it is added, so that a compiled kernel never sees a 
 Balls are the pieces every body is made of; clumps (rigid pebble groups) and bonded
 clusters will group pieces into bodies without changing the ball arrays.
 """
+from collections import namedtuple
+
 import numpy as np
 
 from . import _vec
 from .errors import InputError
 from .walls import Wall
+
+
+#: The ball arrays as the compiled kernels receive them (one record instead of a list).
+BallArrays = namedtuple("BallArrays", "pos vel omega radius mass inertia fixed force torque")
 
 
 class Balls:
@@ -56,6 +62,12 @@ class Balls:
     def torque(self):
         """Moment [N m]: (n,) in 2D, (n, 3) in 3D."""
         return self.torque_angular[:, 0] if self.dim == 2 else self.torque_angular
+
+    def arrays(self):
+        """The state as a :data:`BallArrays` record for the kernels (``omega`` and
+        ``torque`` as (n, 1) arrays in 2D)."""
+        return BallArrays(self.pos, self.vel, self.angular, self.radius, self.mass,
+                          self.inertia, self.fixed, self.force, self.torque_angular)
 
     def _update_mass(self):
         self.mass = self.density * _vec.ball_volume(self.radius, self.dim)

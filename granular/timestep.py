@@ -12,7 +12,7 @@ collective modes of a packing.
 """
 import numpy as np
 
-from .contact.linear import stiffness_of
+from .errors import InputError
 
 
 def critical_timestep(balls, model, dim, has_walls, rotation=True, coordination=None):
@@ -32,11 +32,24 @@ def critical_timestep(balls, model, dim, has_walls, rotation=True, coordination=
     z = 2 * dim if coordination is None else coordination
     r = balls.radius
     partner = -np.ones_like(r) if has_walls else r
-    kn, ks = stiffness_of(r, partner, model.params(), dim)
+    kn, ks = model.stiffness(r, partner, dim)
     dt = np.sqrt(balls.mass / (z * (kn + (ks if model.friction else 0.0)))).min()
     if rotation and model.friction:
         dt = min(dt, np.sqrt(balls.inertia / (z * ks * r**2)).min())
-    return float(dt * dashpot_factor(max(model.dp_nratio, model.dp_sratio)))
+    return float(dt * model.timestep_factor())
+
+
+def current_timestep(balls, model, contacts, dim):
+    """Critical timestep [s] from the ball-ball contacts present now (a
+    :class:`~granular.contact.state.ContactView`): sqrt(m / sum(kn + ks)) per ball."""
+    i, j = contacts.pairs.T
+    kn, ks = model.stiffness(balls.radius[i], balls.radius[j], dim)
+    k_sum = np.zeros(len(balls))
+    k = (kn + (ks if model.friction else 0.0)) * contacts.touching
+    np.add.at(k_sum, i, k)
+    np.add.at(k_sum, j, k)
+    with np.errstate(divide="ignore"):
+        return float(np.sqrt(balls.mass / k_sum).min())
 
 
 def dashpot_factor(zeta):
@@ -51,6 +64,9 @@ def dashpot_factor(zeta):
 
 def contact_duration(model, r1, r2=None, m1=None, m2=None, *, dim):
     """Duration [s] of an undamped linear contact: pi sqrt(m_eff / kn)."""
+    if m1 is None:
+        raise InputError("contact_duration: give the mass m1 [kg] (and m2 for a ball pair; "
+                         "none for a ball on a wall).")
     kn = model.normal_stiffness(r1, r2, dim=dim)
     m_eff = m1 if m2 is None else m1 * m2 / (m1 + m2)
     return float(np.pi * np.sqrt(m_eff / kn))
@@ -62,4 +78,4 @@ def restitution(damping_ratio):
     return float(np.exp(-z * np.pi / np.sqrt(1.0 - z * z)))
 
 
-__all__ = ["critical_timestep", "dashpot_factor", "contact_duration", "restitution"]
+__all__ = ["critical_timestep", "current_timestep", "dashpot_factor", "contact_duration", "restitution"]

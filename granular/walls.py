@@ -2,8 +2,12 @@
 
 Walls have no mass; their motion is given by the user (a constant velocity, a function of
 time, a removal time). Helpers build the shapes the source study needs: an axis-aligned box
-(the model box, Fig. 5) and a plane baffle.
+(the model box, Fig. 5) and a plane baffle. A :class:`Wall` is validated and immutable;
+:class:`WallSet` is the walls' state in a running simulation (where the facets are now,
+which walls are still in, how far they moved since the last neighbour build).
 """
+import math
+
 import numpy as np
 
 from .errors import InputError
@@ -39,23 +43,36 @@ class Wall:
             raise InputError(f"Wall {name or ''}: a wall needs at least one facet.")
         if not np.all(np.isfinite(facets)):
             raise InputError(f"Wall {name or ''}: facet vertices contain NaN or inf.")
-        self.dim = facets.shape[1]
-        self.facets = facets
-        self.name = name
+        facets.flags.writeable = False
+        setattr_ = super().__setattr__
+        setattr_("dim", facets.shape[1])
+        setattr_("facets", facets)
+        setattr_("name", name)
         self._check_degenerate()
         if callable(velocity):
-            self.velocity_function = velocity
-            self._velocity = self._checked_velocity(velocity(0.0))
+            setattr_("velocity_function", velocity)
+            setattr_("_velocity", self._checked_velocity(velocity(0.0)))
         else:
-            self.velocity_function = None
-            self._velocity = self._checked_velocity(
-                np.zeros(self.dim) if velocity is None else velocity)
+            setattr_("velocity_function", None)
+            v = np.array(self._checked_velocity(
+                np.zeros(self.dim) if velocity is None else velocity))
+            v.flags.writeable = False
+            setattr_("_velocity", v)
         if remove_at is not None:
             remove_at = float(remove_at)
             if not np.isfinite(remove_at) or remove_at < 0:
                 raise InputError(f"Wall {name or ''}: remove_at={remove_at} must be a "
                                  "finite time >= 0 [s].")
-        self.remove_at = remove_at
+        setattr_("remove_at", remove_at)
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f"Wall is immutable: build a new one (e.g. "
+                             f"gr.walls.baffle(..., velocity=...)) instead of setting {name}.")
+
+    @property
+    def moving(self):
+        """True when the wall has a velocity function or a non-zero velocity."""
+        return self.velocity_function is not None or bool(np.any(self._velocity != 0))
 
     @property
     def n_facets(self):
@@ -156,9 +173,87 @@ def baffle(x, lo, hi, velocity=None, remove_at=None, name="baffle"):
     return Wall(facets, velocity=velocity, remove_at=remove_at, name=name)
 
 
-def lift(speed, dim, start=0.0):
-    """A velocity function moving a wall up (last axis) at ``speed`` [m/s] from ``start`` [s]."""
-    up = np.zeros(dim)
-    up[-1] = float(speed)
-    rest = np.zeros(dim)
-    return lambda t: up if t >= start else rest
+class lift:
+    """A velocity function moving a wall up (last axis) at ``speed`` [m/s] from ``start``
+    [s] (a class, so that a scene using it can be pickled)."""
+
+    def __init__(self, speed, dim, start=0.0):
+        self.up = np.zeros(dim)
+        self.up[-1] = float(speed)
+        self.rest = np.zeros(dim)
+        self.start = float(start)
+
+    def __call__(self, t):
+        return self.up if t >= self.start else self.rest
+
+
+class WallSet:
+    """The walls of a running simulation: facets where they are now, and their motion.
+
+    Attributes
+    ----------
+    walls : list of Wall
+    facets : (k, dim, dim) [m]
+        Every wall's facets, moved with the walls.
+    facet_wall : (k,) int
+        The wall of each facet.
+    on : (n_walls,) bool, facet_on : (k,) bool
+        Walls (facets) still in the scene.
+    velocity : (n_walls, dim) [m/s]
+        Each wall's velocity over the current step.
+    moved : float [m]
+        An upper bound on how far any facet moved since the last neighbour build.
+    """
+
+    def __init__(self, walls, dim):
+        self.walls = list(walls)
+        self.dim = dim
+        if walls:
+            self.facets = np.ascontiguousarray(np.concatenate([w.facets for w in walls]))
+            self.facet_wall = np.concatenate(
+                [np.full(w.n_facets, k, dtype=np.int64) for k, w in enumerate(walls)])
+        else:
+            self.facets = np.zeros((0, dim, dim))
+            self.facet_wall = np.zeros(0, dtype=np.int64)
+        self.on = np.ones(len(walls), dtype=bool)
+        self.facet_on = np.ones(self.facets.shape[0], dtype=np.bool_)
+        self.velocity = np.array([w.velocity(0.0) for w in walls]).reshape(len(walls), dim)
+        self.moving = any(w.moving for w in walls)
+        self.moved = 0.0
+
+    @property
+    def n_facets(self):
+        return self.facets.shape[0]
+
+    def __len__(self):
+        return len(self.walls)
+
+    def __iter__(self):
+        return iter(self.walls)
+
+    def __getitem__(self, index):
+        """The :class:`Wall` ``index`` as it was given (its facets where they started)."""
+        return self.walls[index]
+
+    def arrays(self):
+        """``(facets, facet_wall, velocity)`` for the ball-facet kernel."""
+        return self.facets, self.facet_wall, self.velocity
+
+    def advance(self, time, dt):
+        """Move the walls over the step that ended at ``time`` [s]; returns the walls whose
+        removal time has come."""
+        if self.moving:
+            for w, wall in enumerate(self.walls):
+                if self.on[w]:
+                    self.velocity[w] = wall.velocity(time - dt)
+            if self.n_facets:
+                self.facets += (self.velocity[self.facet_wall] * dt)[:, None, :]
+                self.moved += float(np.abs(self.velocity).max()) * dt * math.sqrt(self.dim)
+        return [w for w, wall in enumerate(self.walls)
+                if self.on[w] and wall.remove_at is not None and time >= wall.remove_at]
+
+    def remove(self, index):
+        """Take wall ``index`` out (its facets no longer touch anything)."""
+        self.on[index] = False
+        self.facet_on[self.facet_wall == index] = False
+        self.velocity[index] = 0.0

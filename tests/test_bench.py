@@ -39,12 +39,13 @@ def test_kernel_profile_times_the_simulations_own_kernel():
     model = LinearModel(emod=1e6, kratio=1.0, fric=0.35, dp_nratio=0.45, rr_fric=0.5)
     sim = bench.clone(bench.settled(3, 150), model=model)
     sim.run(steps=20)
-    args = list(kp.kernel_args(sim))
-    args[12] = sim.law
+    args = kp.kernel_args(sim)
     ball_ball_kernel(3, True, True, True)(*args)
-    sim._contact_forces()
-    assert np.abs(sim._own_force).max() > 0
-    assert np.array_equal(args[16], sim._own_force) and np.array_equal(args[10], sim._shear)
+    sim.contact_forces()
+    pairs = sim.ball_contacts.arrays
+    assert np.abs(pairs.own_force).max() > 0
+    assert np.array_equal(args[1].own_force, pairs.own_force)
+    assert np.array_equal(args[1].history, pairs.history)
     for _label, variant, rotation in kp.variants(model):
         assert kp.time_kernel(sim, variant, rotation, 1) > 0
 

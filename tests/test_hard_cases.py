@@ -64,8 +64,7 @@ def all_finite(sim):
 
 def listed_pairs(sim):
     """The simulation's candidate pairs as a set of (i, j), i < j (and no duplicates)."""
-    row_start, pair_j = sim._pairs[0], sim._pairs[1]
-    owner = np.repeat(np.arange(row_start.shape[0] - 1), np.diff(row_start))
+    owner, pair_j = sim.contacts.ball_ball.pairs.T
     lo = np.minimum(owner, pair_j)
     hi = np.maximum(owner, pair_j)
     pairs = set(zip(lo.tolist(), hi.tolist()))
@@ -82,7 +81,7 @@ def brute_pairs(pos, radius, skin):
 def check_pair_list(sim):
     """The Verlet list equals brute force at its build positions and covers all contacts now."""
     listed = listed_pairs(sim)
-    assert listed == brute_pairs(sim._pos_at_build, sim.balls.radius, sim.skin)
+    assert listed == brute_pairs(sim.neighbours.pos_at_build, sim.balls.radius, sim.skin)
     touching = brute_pairs(sim.balls.pos, sim.balls.radius, 0.0)
     assert touching <= listed, f"contacts missing from the list: {sorted(touching - listed)[:5]}"
     return listed, touching
@@ -338,7 +337,7 @@ def test_polydisperse_10_to_1_pile_settles(dim):
         moving = e["kinetic"] + e["rotational"] + e["strain"]
         assert moving <= 1.01 * drop + 1e-12, \
             f"t={s.time:.3g}: kinetic+strain {moving:.3g} J exceeds the potential drop {drop:.3g} J"
-        worst[0] = max(worst[0], s._worst_overlap)
+        worst[0] = max(worst[0], s.forces.worst_overlap)
         if s.steps % 10000 == 0:
             check_pair_list(s)
 

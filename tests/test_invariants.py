@@ -2,9 +2,9 @@
 limit per contact, objectivity of the shear spring under rigid rotation, one contact per
 wall seam, and results that do not depend on the number of threads.
 
-These read the engine's per-contact arrays (``sim._pair_force``, ``sim._shear``,
-``sim._wall_force``, ``sim._wall_accepted``...) and check them against geometry recomputed
-here from the ball positions.
+These read the engine's public contact views (``sim.contacts.ball_ball``,
+``sim.contacts.ball_facet``: pairs, force, history...) and check them against geometry
+recomputed here from the ball positions.
 """
 import inspect
 import math
@@ -15,7 +15,6 @@ import numpy as np
 import pytest
 
 import granular as gr
-from granular.contact.linear import stiffness_of
 
 R = 0.01
 RHO = 1600.0
@@ -58,10 +57,8 @@ def cluster(dim, rng, per_axis, squeeze=0.97, jitter=0.1):
 
 def pair_geometry(sim):
     """Owner, other, unit normal (owner -> other) and overlap of every listed pair."""
-    row_start, pair_j, _, _ = sim._pairs
+    owner, other = sim.contacts.ball_ball.pairs.T
     b = sim.balls
-    owner = np.repeat(np.arange(len(b)), np.diff(row_start))
-    other = np.asarray(pair_j, dtype=np.int64)
     d = b.pos[other] - b.pos[owner]
     dist = np.linalg.norm(d, axis=1)
     return owner, other, d / dist[:, None], b.radius[owner] + b.radius[other] - dist
@@ -95,7 +92,8 @@ def test_forces_and_moments_balance(dim):
     b = sim.balls
     owner, other, normal, delta = pair_geometry(sim)
     assert np.sum(delta > 0) >= (10 if dim == 2 else 12)        # a real cluster
-    assert np.any(np.linalg.norm(sim._shear, axis=1) > 0)        # with shear forces
+    shear = sim.contacts.ball_ball.history["shear"]
+    assert np.any(np.linalg.norm(shear, axis=1) > 0)             # with shear forces
     F = b.force
     scale = np.abs(F).sum()
     assert scale > 0
@@ -111,11 +109,11 @@ def test_forces_and_moments_balance(dim):
 def test_force_on_each_ball_is_the_sum_of_its_pair_forces(dim):
     """The gathered force equals the pair forces summed from the pair list (+F on j, -F on i)."""
     sim = free_cluster_sim(dim, seed=2)
-    row_start, pair_j, _, _ = sim._pairs
-    owner = np.repeat(np.arange(len(sim.balls)), np.diff(row_start))
+    view = sim.contacts.ball_ball
+    owner, other = view.pairs.T
     expected = np.zeros_like(sim.balls.force)
-    np.add.at(expected, np.asarray(pair_j), sim._pair_force)
-    np.add.at(expected, owner, -sim._pair_force)
+    np.add.at(expected, other, view.force)
+    np.add.at(expected, owner, -view.force)
     np.testing.assert_allclose(sim.balls.force, expected, rtol=1e-12,
                                atol=1e-12 * np.abs(expected).max())
 
@@ -136,7 +134,7 @@ def _coulomb_check(model, normals, delta, force, kn, tol=1e-9):
 @pytest.mark.parametrize("dim", [2, 3])
 @pytest.mark.parametrize("dp_nratio", [0.0, 0.3])
 def test_coulomb_limit_every_ball_contact(dim, dp_nratio):
-    """|F_shear| <= mu F_n (F_n the spring part, Eq. 9) on every ball-ball contact, and
+    """|F_shear| <= mu F_n (F_n the spring part, Eq. (9)) on every ball-ball contact, and
     sliding contacts sit exactly on the limit."""
     model = gr.LinearModel(emod=EMOD, kratio=1.0, fric=MU, dp_nratio=dp_nratio)
     sim = free_cluster_sim(dim, seed=3, model=model, steps=1)
@@ -144,12 +142,12 @@ def test_coulomb_limit_every_ball_contact(dim, dp_nratio):
     for _ in range(8):
         sim.run(steps=2)
         owner, other, normal, delta = pair_geometry(sim)
-        kn, _ = stiffness_of(sim.balls.radius[owner], sim.balls.radius[other],
-                             model.params(), dim)
-        ratios.append(_coulomb_check(model, normal, delta, sim._pair_force, kn))
+        kn, _ = model.stiffness(sim.balls.radius[owner], sim.balls.radius[other], dim)
+        force = sim.contacts.ball_ball.force
+        ratios.append(_coulomb_check(model, normal, delta, force, kn))
         if dp_nratio == 0.0:    # without a normal dashpot the normal part is kn delta
             on = delta > 0
-            fnorm = np.sum(sim._pair_force[on] * normal[on], axis=1)
+            fnorm = np.sum(force[on] * normal[on], axis=1)
             np.testing.assert_allclose(fnorm, kn[on] * delta[on], rtol=1e-9)
     ratios = np.concatenate(ratios)
     assert ratios.size > 100
@@ -182,17 +180,15 @@ def test_coulomb_limit_wall_contacts(dim):
     ratios = []
     for _ in range(20):
         sim.run(steps=1)
-        ws, wf = sim._facet_rows
-        ball = np.repeat(np.arange(len(sim.balls)), np.diff(ws))
-        on = sim._wall_accepted == 1
-        d = sim._wall_point[on] - sim.balls.pos[ball[on]]
-        dist = np.linalg.norm(d, axis=1)
-        normal = d / dist[:, None]
-        delta = R - dist
-        # _wall_force is the force on the ball: the Coulomb check is sign-blind
-        ratios.append(_coulomb_check(model, normal, delta, sim._wall_force[on],
-                                     np.full(on.sum(), kn_wall)))
-        np.testing.assert_allclose(dist, sim._wall_dist[on], rtol=1e-12)
+        view = sim.contacts.ball_facet
+        on = view.touching
+        ball = view.pairs[on, 0]
+        # every touching contact is on the floor (z = 0): normal -z, overlap R - z
+        np.testing.assert_allclose(view.overlap[on], R - sim.balls.pos[ball, -1], rtol=1e-9)
+        np.testing.assert_allclose(view.normal[on, -1], -1.0, rtol=1e-12)
+        # the view's force is the force on the wall: the Coulomb check is sign-blind
+        ratios.append(_coulomb_check(model, view.normal[on], view.overlap[on],
+                                     view.force[on], np.full(on.sum(), kn_wall)))
     ratios = np.concatenate(ratios)
     assert ratios.size >= 5 * n
     assert np.sum(ratios > 1 - 1e-9) > 0, "no wall contact slid"
@@ -226,8 +222,8 @@ def _rigid_rotation_run(dim, axis, steps=400, total_angle=math.pi / 2):
     fn = model.normal_stiffness(R, R, dim=dim) * overlap
     s0 = np.array([0.0, 0.6, 0.0]) if dim == 2 else np.array([0.0, 0.6, 0.8])
     s0 = 0.5 * MU * fn * s0 / np.linalg.norm(s0)                # well inside the limit
-    assert sim._shear.shape[0] == 1
-    sim._shear[0] = s0[:dim]
+    assert len(sim.contacts.ball_ball) == 1
+    sim.ball_contacts.set_history("shear", 0, s0[:dim])
     out = []
     for k in range(steps):
         Rk = rotation_matrix(w, np.linalg.norm(w) * k * dt)
@@ -242,11 +238,12 @@ def _rigid_rotation_run(dim, axis, steps=400, total_angle=math.pi / 2):
         else:
             b.omega[:] = w
         sim.run(steps=1)
-        assert sim._pairs[1].shape[0] == 1
+        view = sim.contacts.ball_ball
+        assert len(view) == 1
         normal = as3(b.pos[1] - b.pos[0])
         normal /= np.linalg.norm(normal)
         expected = rotation_matrix(w, np.linalg.norm(w) * (k + 1) * dt) @ s0
-        out.append((as3(sim._shear[0]).copy(), normal, expected))
+        out.append((as3(view.history["shear"][0]).copy(), normal, expected))
     assert sim.rebuilds > 1           # the pair list was rebuilt and the history carried
     return out, np.linalg.norm(s0)
 
@@ -317,10 +314,11 @@ def test_seam_gives_one_contact(dim, kind, offset):
     sim, model = _settle_on(dim, [floor_wall(dim, kind)], x)
     b = sim.balls
     m = b.mass[0]
-    assert int(np.sum(sim._wall_accepted == 1)) == 1, \
-        f"{int(np.sum(sim._wall_accepted == 1))} active contacts, expected 1"
-    assert sim._facet_rows[1].shape[0] >= 2           # several facets were candidates
-    f = sim._wall_force[sim._wall_accepted == 1][0]
+    view = sim.contacts.ball_facet
+    assert int(np.sum(view.touching)) == 1, \
+        f"{int(np.sum(view.touching))} active contacts, expected 1"
+    assert len(view) >= 2                             # several facets were candidates
+    f = -view.force[view.touching][0]                 # the force on the ball
     assert f[-1] == pytest.approx(m * G, rel=1e-4)
     np.testing.assert_allclose(f[:-1], 0.0, atol=1e-9 * m * G)
     np.testing.assert_allclose(sim.wall_forces()[0], -f, rtol=1e-12)
@@ -345,7 +343,7 @@ def test_two_coplanar_walls_give_one_contact(dim):
     x[-1] = R
     sim, model = _settle_on(dim, walls, x)
     m = sim.balls.mass[0]
-    assert int(np.sum(sim._wall_accepted == 1)) == 1
+    assert int(np.sum(sim.contacts.ball_facet.touching)) == 1
     assert R - sim.balls.pos[0, -1] == pytest.approx(m * G / model.normal_stiffness(R, dim=dim),
                                                      rel=1e-3)
 
@@ -369,20 +367,20 @@ def test_concave_corner_gives_one_contact_per_wall_face(dim, walls_touched):
         x[axis] = R
     g_dir /= np.linalg.norm(g_dir)
     sim, model = _settle_on(dim, [box], x, gravity=tuple(G * g_dir), time=0.05, fric=0.0)
-    active = sim._wall_accepted == 1
+    view = sim.contacts.ball_facet
+    active = view.touching
     assert int(active.sum()) == walls_touched
     m = sim.balls.mass[0]
-    np.testing.assert_allclose(sim._wall_force[active].sum(axis=0), -m * G * g_dir,
-                               atol=1e-4 * m * G)
-    normals = sim._wall_point[active] - sim.balls.pos[0]
-    normals /= np.linalg.norm(normals, axis=1)[:, None]
+    on_ball = -view.force[active]
+    np.testing.assert_allclose(on_ball.sum(axis=0), -m * G * g_dir, atol=1e-4 * m * G)
+    normals = view.normal[active]
     # the contacts point at distinct faces (mutually perpendicular normals)
     gram = normals @ normals.T
     np.testing.assert_allclose(gram, np.eye(walls_touched), atol=1e-6)
     kn = model.normal_stiffness(R, dim=dim)
-    per_contact = np.linalg.norm(sim._wall_force[active], axis=1)
+    per_contact = np.linalg.norm(on_ball, axis=1)
     np.testing.assert_allclose(per_contact, m * G * abs(g_dir[-1]), rtol=1e-3)
-    np.testing.assert_allclose(R - sim._wall_dist[active], per_contact / kn, rtol=1e-3)
+    np.testing.assert_allclose(view.overlap[active], per_contact / kn, rtol=1e-3)
 
 
 # ----------------------------------------------------------------------------- threads
@@ -417,4 +415,5 @@ def test_results_independent_of_thread_count(dim):
     assert one.rebuilds > 1 and np.any(one.balls.vel != 0)
     for name in ("pos", "vel", "angular", "force", "torque_angular"):
         assert np.array_equal(getattr(one.balls, name), getattr(two.balls, name)), name
-    assert np.array_equal(one._shear, two._shear)
+    assert np.array_equal(one.contacts.ball_ball.history["shear"],
+                          two.contacts.ball_ball.history["shear"])

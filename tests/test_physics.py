@@ -1,5 +1,5 @@
 """Physics tests: the engine against hand-computed values of the source study's §I
-(Eqs. 1-14) and against closed-form solutions of small scenes.
+(Eq. (1)–Eq. (14)) and against closed-form solutions of small scenes.
 
 Every expected value here is computed in the test from the paper's equations and the
 documented conventions (deformability rule, unit-thickness discs, I = beta m R^2), never
@@ -111,7 +111,7 @@ def pair_sim(dim, r1, r2, overlap, vel=None, omega=None, model=None, dt=None,
 
 
 def contact_geometry(pos0, pos1, r0, r1):
-    """Eqs. (1)-(3): distance, overlap, normal from ball 0 to 1, contact point."""
+    """Eq. (1)–Eq. (3): distance, overlap, normal from ball 0 to 1, contact point."""
     d = pos1 - pos0
     dist = np.linalg.norm(d)                       # Eq. (1)
     delta = r0 + r1 - dist                         # Eq. (2)
@@ -120,7 +120,7 @@ def contact_geometry(pos0, pos1, r0, r1):
     return dist, delta, n, x_c
 
 
-# ---------------------------------------------------------------------- Eqs. (1)-(5), (10)
+# ---------------------------------------------------------------------- Eq. (1)–Eq. (5), (10)
 def test_deformability_rule(dim):
     """model.normal_stiffness / shear_stiffness follow kn = A E / L, ks = kn / kratio."""
     model = gr.LinearModel(emod=EMOD, kratio=2.5, fric=MU)
@@ -135,7 +135,7 @@ def test_deformability_rule(dim):
 
 @pytest.mark.parametrize("r1,r2", [(0.01, 0.01), (0.01, 0.006), (0.005, 0.009)])
 def test_normal_force_at_construction(dim, r1, r2):
-    """Eqs. (1)-(5), (10): two overlapping balls at rest; the forces the Simulation holds
+    """Eq. (1)–Eq. (5), (10): two overlapping balls at rest; the forces the Simulation holds
     after construction (the forces of t = 0, used by the first half kick) are
     +-kn delta n along the line of centres."""
     delta = 2e-5
@@ -147,7 +147,7 @@ def test_normal_force_at_construction(dim, r1, r2):
 
 @pytest.mark.parametrize("r1,r2", [(0.01, 0.01), (0.01, 0.006), (0.005, 0.009)])
 def test_normal_force_after_one_step(dim, r1, r2):
-    """Eqs. (1)-(5), (10) at the positions reached after one cycle: F = kn delta n on the
+    """Eq. (1)–Eq. (5), (10) at the positions reached after one cycle: F = kn delta n on the
     ball the normal points to, minus that on the other (Newton 3), no tangential part."""
     sim, _ = pair_sim(dim, r1, r2, 2e-5)
     sim.run(steps=1)
@@ -167,7 +167,7 @@ def test_normal_force_after_one_step(dim, r1, r2):
        direction=st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).filter(
            lambda v: np.linalg.norm(v[:2]) > 0.1))
 def test_normal_force_any_geometry(dim, r1, r2, fraction, direction):
-    """Eqs. (1)-(5), (10) for random radii, overlaps and lines of centres."""
+    """Eq. (1)–Eq. (5), (10) for random radii, overlaps and lines of centres."""
     n = unit(direction[:dim])
     delta = fraction * min(r1, r2)
     x0 = np.full(dim, 0.05)
@@ -181,7 +181,7 @@ def test_normal_force_any_geometry(dim, r1, r2, fraction, direction):
     np.testing.assert_allclose(sim.balls.force[0], -f_expected, rtol=1e-6, atol=0)
 
 
-# ---------------------------------------------------------------------- Eqs. (6)-(9)
+# ---------------------------------------------------------------------- Eq. (6)–Eq. (9)
 # Ball 0 is the paper's body phi1, ball 1 is phi2 (the normal points from phi1 to phi2).
 R_A, R_B = 0.01, 0.007          # unequal, so that the two arms of Eq. (6) differ
 OVERLAP = 1e-5
@@ -210,7 +210,7 @@ def shear_pair(dim, speed, steps=1):
 
 def contact_slip_velocity(pos, v, w, dim):
     """Tangential velocity of ball 1's contact point relative to ball 0's (rigid bodies),
-    in the contact plane of the current positions (Eqs. 1-3, 6)."""
+    in the contact plane of the current positions (Eq. (1)–Eq. (3), 6)."""
     _, delta, n, x_c = contact_geometry(pos[0], pos[1], R_A, R_B)
     v_c = [as3(v[k]) + np.cross(spin3(w[k], dim), as3(x_c - pos[k])) for k in (0, 1)]
     v_rel = v_c[1] - v_c[0]
@@ -219,13 +219,13 @@ def contact_slip_velocity(pos, v, w, dim):
 
 
 def test_shear_force_increment(dim):
-    """Eqs. (6)-(8): after one step from zero shear, F_s = -ks V_s dt, opposing the slip."""
+    """Eq. (6)–Eq. (8): after one step from zero shear, F_s = -ks V_s dt, opposing the slip."""
     sim, v0, w0 = shear_pair(dim, speed=1e-3)
     v_t, n, _, _ = contact_slip_velocity(sim.balls.pos, v0, w0, dim)
     ks = kn_pair(R_A, R_B, dim)                     # kratio = 1
     f = sim.balls.force[1]                          # no gravity: the contact force on phi2
     f_s = f - np.dot(f, n) * n
-    expected = -ks * v_t * sim.dt                   # Eqs. (7)-(8)
+    expected = -ks * v_t * sim.dt                   # Eq. (7)–Eq. (8)
     assert np.linalg.norm(expected) < 0.1 * MU * np.dot(f, n)    # well below the limit
     np.testing.assert_allclose(f_s, expected, rtol=0, atol=1e-5 * np.linalg.norm(expected))
     cos = np.dot(f_s, v_t) / (np.linalg.norm(f_s) * np.linalg.norm(v_t))
@@ -234,7 +234,7 @@ def test_shear_force_increment(dim):
 
 
 def test_shear_scalar_matches_paper_2d():
-    """2D, Eqs. (6)-(10) literally: t = (-n2, n1), V_s = (v2 - v1).t - w2 |xC - x2|
+    """2D, Eq. (6)–Eq. (10) literally: t = (-n2, n1), V_s = (v2 - v1).t - w2 |xC - x2|
     - w1 |xC - x1|, F_s = -ks V_s dt and F = F_n n + F_s t on phi2."""
     dim = 2
     sim, v0, w0 = shear_pair(dim, speed=1e-3)
@@ -244,7 +244,7 @@ def test_shear_scalar_matches_paper_2d():
     v_s = (np.dot(v0[1] - v0[0], t) - w0[1] * np.linalg.norm(x_c - p[1])
            - w0[0] * np.linalg.norm(x_c - p[0]))                         # Eq. (6)
     ks = kn_pair(R_A, R_B, dim)
-    f_s = -ks * v_s * sim.dt                                             # Eqs. (7)-(9)
+    f_s = -ks * v_s * sim.dt                                             # Eq. (7)–Eq. (9)
     f_n = kn_pair(R_A, R_B, dim) * delta                                 # Eq. (5)
     f = sim.balls.force[1]
     assert np.dot(f, t) == pytest.approx(f_s, rel=1e-5)
@@ -505,7 +505,7 @@ def incline(dim, theta, frame):
 def test_ball_on_incline(dim, regime, frame):
     """A ball on an incline of angle theta.
 
-    Rolling without slip (Eqs. 11-14 with the contact friction f): m a = m g sin(theta)
+    Rolling without slip (Eq. (11)–Eq. (14) with the contact friction f): m a = m g sin(theta)
     - f, I dw/dt = f R, a = R dw/dt give a = g sin(theta) / (1 + beta) and
     f = beta m g sin(theta) / (1 + beta); this needs f <= mu m g cos(theta), i.e.
     tan(theta) <= mu (1 + beta) / beta. Beyond it the ball slides: a = g (sin - mu cos)
@@ -631,7 +631,7 @@ def test_energy_ledger_closes_in_a_pile(dim):
     history = []
     sim.run(time=0.4, callback=lambda s: history.append(s.energy()), every=10)
     e = sim.energy()
-    assert sim._energy0["gravity"] - e["gravity"] > 0.0             # it fell
+    assert sim.ledger.initial["gravity"] - e["gravity"] > 0.0             # it fell
     for key in keys:
         series = np.array([h[key] for h in history])
         assert np.all(series >= 0.0), key
@@ -697,7 +697,7 @@ def test_local_damping_fall(dim, alpha):
     assert slope == pytest.approx(-G * (1.0 - alpha), rel=1e-6)
     np.testing.assert_allclose(v[:, 0], v0[0], rtol=1e-12)
     e = sim.energy()
-    released = sim._energy0["gravity"] - e["gravity"]
+    released = sim.ledger.initial["gravity"] - e["gravity"]
     assert e["damping_loss"] == pytest.approx(alpha * released, rel=1e-2)
 
 

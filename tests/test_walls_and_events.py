@@ -42,7 +42,7 @@ def test_piston_work_enters_the_ledger(dim):
     assert e["strain"] > 0                      # the row is squeezed
     assert abs(e["residual_relative"]) < 1e-2
     # the piston moved as prescribed
-    assert sim.facets[sim.facet_wall == 1][..., 0].max() == pytest.approx(
+    assert sim.walls.facets[sim.walls.facet_wall == 1][..., 0].max() == pytest.approx(
         x_piston + v[0] * sim.time, rel=1e-9)
 
 
@@ -64,9 +64,9 @@ def test_baffle_removed_at_time_releases_the_column(dim):
     crossed_early = []
     sim.run(time=0.049, callback=lambda s: crossed_early.append(s.balls.pos[:, 0].max() > x_b))
     assert not any(crossed_early)
-    assert sim.wall_on[1]
+    assert sim.walls.on[1]
     sim.run(time=0.3)
-    assert not sim.wall_on[1]
+    assert not sim.walls.on[1]
     assert sim.balls.pos[:, 0].max() > x_b + R
     assert abs(sim.energy()["residual_relative"]) < 2e-2
 
@@ -84,11 +84,11 @@ def test_lifted_baffle_moves_up_then_is_removed_by_an_event(dim):
     fired = []
     sim.at(0.03, lambda s: (fired.append(s.time), s.remove_wall(1)))
     sim.run(time=0.02)
-    bottom = sim.facets[sim.facet_wall == 1][..., -1].min()
+    bottom = sim.walls.facets[sim.walls.facet_wall == 1][..., -1].min()
     assert bottom == pytest.approx(0.5 * sim.time, rel=1e-6)
     sim.run(time=0.02)
     assert len(fired) == 1 and fired[0] == pytest.approx(0.03, abs=sim.dt)
-    assert not sim.wall_on[1]
+    assert not sim.walls.on[1]
 
 
 def test_wall_velocity_can_be_a_function_of_time(dim):
@@ -100,11 +100,11 @@ def test_wall_velocity_can_be_a_function_of_time(dim):
                    velocity=lambda t: speed * np.cos(20 * t))
     scene.add_wall(wall)
     sim = gr.Simulation(scene, gr.LinearModel(kn=5e3))
-    z0 = sim.facets[..., -1].min()
+    z0 = sim.walls.facets[..., -1].min()
     sim.run(time=0.1)
     # displacement = integral of 0.1 cos(20 t) dt = 0.1 sin(20 t) / 20 (first-order sum)
     expected = 0.1 * np.sin(20 * sim.time) / 20
-    assert sim.facets[..., -1].min() - z0 == pytest.approx(expected, rel=2e-2)
+    assert sim.walls.facets[..., -1].min() - z0 == pytest.approx(expected, rel=2e-2)
 
 
 def test_fixed_ball_keeps_its_velocity_and_its_work_is_booked(dim):

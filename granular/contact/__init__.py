@@ -1,4 +1,4 @@
-"""Contact laws (force-displacement, Eqs. 4-10) and the kernels that apply them to pairs."""
+"""Contact laws (force-displacement, Eq. (4)–Eq. (10)) and the kernels that apply them to pairs."""
 from .linear import LinearModel
 
 __all__ = ["LinearModel"]

@@ -1,102 +1,55 @@
 """Apply the contact law to every candidate pair: ball-ball and ball-facet kernels.
 
-Each kernel computes one force (and moments) per pair into pair arrays, in parallel over
-owner balls without races; :mod:`granular.motion` then gathers them per body. A kernel is
-compiled per ``(dim, friction, rotation)`` so that a frictionless scene touches no shear
-history and a scene without rotation never reads omega (see :func:`ball_ball_kernel`).
+Each kernel finds which candidates touch (the narrow phase: Eq. (1)–Eq. (3)), runs the
+per-contact sequence of :mod:`granular.contact.sequence` on each contact, and writes one
+force (and moments) per pair into pair arrays, in parallel over owner balls without
+races; :mod:`granular.motion` then gathers them per body. A kernel is compiled per
+``(dim, friction, rotation, rolling)`` so that a frictionless scene touches no shear
+history and a scene without rotation never reads omega, and per law (the type of its
+record, see :mod:`granular.contact.law`).
+
+Kernels take records (named tuples of arrays, see :mod:`granular.contact.state`):
+``balls`` (:class:`~granular.scene.BallArrays`), the contacts' arrays, the walls' arrays,
+the law's record and dt. Records are unpacked into locals before a parallel loop (numba 0.68
+loses writes made through a tuple's field inside ``prange``).
 """
 import functools
 import math
 
 from .. import _vec as V
-from .._jit import inline, pjit, prange
+from .._jit import pjit, prange
 from ..geometry import closest_on_facet, facet_normal
-from .linear import DP_N, DP_S, RR_FRIC, linear_law, stiffness
-from .rolling import effective_radius, rolling_law
+from .sequence import resolve
 
 #: Two wall contacts of one ball and one wall are the same contact (a mesh seam) when the
 #: second closest point lies within this fraction of R of the first contact's tangent plane.
 SEAM_TOLERANCE = 1e-6
 
 
-@inline
-def relative_velocity(v_1, w_1, v_2, w_2, normal, arm_1, arm_2):
-    """Velocity of body 2 relative to body 1 at the contact point (Eq. 6).
-
-    The contact point is ``arm_1`` from body 1's centre along ``normal`` and ``arm_2``
-    from body 2's centre against it: v_rel = (v2 + w2 x (-arm_2 n)) - (v1 + w1 x (arm_1 n)).
-    In 2D its tangential part is Eq. (6)'s V^s = (v2 - v1).t - w2 arm_2 - w1 arm_1.
-    Both spin terms share the normal: v_rel = v2 - v1 - (arm_1 w1 + arm_2 w2) x n.
-    """
-    return V.sub(V.sub(v_2, v_1),
-                 V.cross(V.add(V.scale(w_1, arm_1), V.scale(w_2, arm_2)), normal))
-
-
-@inline
-def twisted(shear, normal, w_1, w_2, dt):
-    """The stored shear force turned about the contact normal by the contact's mean spin
-    about it, ((w_1 + w_2) / 2 . n) dt: PFC's second rotation of the shear force, so that
-    a pair spinning rigidly about its line of centres carries its shear force along."""
-    phi = 0.5 * V.dot(V.add(w_1, w_2), normal) * dt
-    s, one_minus_c = _sin_versin(phi)
-    return V.add(V.sub(shear, V.scale(shear, one_minus_c)),
-                 V.add(V.scale(V.cross(normal, shear), s),
-                       V.scale(normal, V.dot(normal, shear) * one_minus_c)))
-
-
-#: Below this angle [rad] :func:`_sin_versin` uses its series, whose first omitted terms
-#: (phi^9/9! and phi^10/10!) are under 1e-17 relative there: equal to libm's sin and cos.
-SERIES_ANGLE = 0.03
-
-
-@inline
-def _sin_versin(phi):
-    """(sin phi, 1 - cos phi). A step turns a contact by omega dt ~ 1e-4 rad, where the
-    Taylor series is exact to round-off and far cheaper than calls to sin and cos."""
-    if abs(phi) < SERIES_ANGLE:
-        p2 = phi * phi
-        s = phi * (1.0 - p2 * (1 / 6) * (1.0 - p2 * (1 / 20) * (1.0 - p2 * (1 / 42))))
-        vers = 0.5 * p2 * (1.0 - p2 * (1 / 12) * (1.0 - p2 * (1 / 30) * (1.0 - p2 * (1 / 56))))
-        return s, vers
-    half = math.sin(0.5 * phi)
-    return math.sin(phi), 2.0 * half * half         # 1 - cos without cancellation
-
-
-@inline
-def _synced(v, w, force, torque, mass, inertia, i, dt, dim, rotation):
-    """Ball i's velocity and spin advanced half a step with its current force and moment:
-    the estimate at the force's own time that books dashpot dissipation (``v_sync``)."""
-    h = 0.5 * dt
-    v_s = V.add(v, V.scale(V.load(force, i, dim), h / mass[i]))
-    if not rotation:
-        return v_s, V.ZERO
-    return v_s, V.add(w, V.scale(V.load_angular(torque, i, dim), h / inertia[i]))
-
-
 @functools.lru_cache(maxsize=None)
 def ball_ball_kernel(dim, friction, rotation, rolling=False):
     """Compiled ball-ball force kernel for one dimension and feature set.
 
-    The kernel implements Eqs. (1)-(10) for every pair of the half list::
-
-        strain, e_slip, e_dash, worst = kernel(pos, vel, omega, radius, mass, inertia,
-                                               force_now, torque_now, row_start, pair_j,
-                                               shear, roll, law, dt, pair_force,
-                                               torque_j, own_force, own_torque)
-
-    ``pair_force[p]`` is the force on the other ball ``j`` (the owner ``i`` gets minus it)
-    and ``torque_j[p]`` the moment on ``j``; the owner's own sums over its pairs go straight
-    to ``own_force[i]``/``own_torque[i]`` (one thread owns row i, so no races, and the
-    gather reads one row instead of a pair list). Returns the contact strain energy
-    [J], the energy lost to slip and dashpots in this step [J] and the largest overlap
-    ratio delta / min(R_i, R_j). ``roll`` holds the rolling moments when ``rolling``.
+    ``strain, e_slip, e_dash, worst = kernel(balls, pairs, law, dt)`` implements
+    Eq. (1)–Eq. (10) for every pair of the half list (``pairs``: the
+    :class:`~granular.contact.state.PairArrays` of a
+    :class:`~granular.contact.state.BallContacts`). ``pairs.force[p]`` is the force on
+    the other ball ``j`` (the owner ``i`` gets minus it) and ``pairs.torque_other[p]`` the
+    moment on ``j``; the owner's own sums over its pairs go straight to
+    ``pairs.own_force[i]``/``own_torque[i]`` (one thread owns row i, so no races, and the
+    gather reads one row instead of a pair list). Returns the contact strain energy [J],
+    the energy lost to slip and dashpots in this step [J] and the largest overlap ratio
+    delta / min(R_i, R_j).
     """
     rolling = rolling and rotation and friction
+    features = (dim, friction, rotation, rolling)
 
     @pjit
-    def ball_ball_forces(pos, vel, omega, radius, mass, inertia, force_now, torque_now,
-                         row_start, pair_j, shear, roll, law, dt, pair_force, torque_j,
-                         own_force, own_torque):
+    def ball_ball_forces(balls, pairs, law, dt):
+        pos, vel, omega, radius, mass, inertia, _, force_now, torque_now = balls
+        bodies = (mass, inertia, force_now, torque_now)
+        row_start, pair_j, history, pair_force, torque_j, own_force, own_torque, _, _ = pairs
+        width = history.shape[1]
         n = pos.shape[0]
         strain = 0.0
         e_slip = 0.0
@@ -113,12 +66,10 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
                 d = V.sub(V.load(pos, j, dim), x_i)
                 reach = radius[i] + radius[j]
                 dist2 = V.dot(d, d)
-                if dist2 >= reach * reach:
+                if dist2 >= reach * reach:                   # apart: no force, no history
                     V.store(pair_force, p, V.ZERO, dim)
-                    if friction:
-                        V.store(shear, p, V.ZERO, dim)
-                    if rolling:
-                        V.store_angular(roll, p, V.ZERO, dim)
+                    for k in range(width):
+                        history[p, k] = 0.0
                     if rotation:
                         V.store_angular(torque_j, p, V.ZERO, dim)
                     continue
@@ -129,45 +80,12 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
                 arm_j = radius[j] - 0.5 * delta
                 v_j = V.load(vel, j, dim)
                 w_j = V.load_angular(omega, j, dim) if rotation else V.ZERO
-                v_rel = relative_velocity(v_i, w_i, v_j, w_j, normal, arm_i, arm_j)
-                v_sync = v_rel
-                if law[DP_S] > 0.0:
-                    v_si, w_si = _synced(v_i, w_i, force_now, torque_now, mass, inertia, i,
-                                         dt, dim, rotation)
-                    v_sj, w_sj = _synced(v_j, w_j, force_now, torque_now, mass, inertia, j,
-                                         dt, dim, rotation)
-                    v_sync = relative_velocity(v_si, w_si, v_sj, w_sj, normal, arm_i, arm_j)
-                elif law[DP_N] > 0.0:
-                    # only the normal part is needed, and spin adds nothing along n
-                    dv = V.sub(V.scale(V.load(force_now, j, dim), 0.5 * dt / mass[j]),
-                               V.scale(V.load(force_now, i, dim), 0.5 * dt / mass[i]))
-                    v_sync = V.add(v_rel, V.scale(normal, V.dot(dv, normal)))
-                kn, ks = stiffness(radius[i], radius[j], law, dim)
-                m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
-                old = V.load(shear, p, dim) if friction else V.ZERO
-                if friction and rotation and dim == 3:
-                    old = twisted(old, normal, w_i, w_j, dt)
-                force, new, fn, slip, dash = linear_law(normal, delta, v_rel, old, kn, ks,
-                                                        m_eff, law, dt, friction, v_sync)
+                force, m_i, m_j, e_strain, slip, dash = resolve(
+                    law, history, p, p, normal, delta, (arm_i, arm_j),
+                    (i, v_i, w_i, radius[i]), (j, v_j, w_j, radius[j]), bodies, dt, features)
                 V.store(pair_force, p, force, dim)           # Eq. (10): +F on j, -F on i
                 f_own = V.sub(f_own, force)
-                e_strain = 0.5 * fn * delta                      # fn = kn delta
-                if friction:
-                    V.store(shear, p, new, dim)
-                    e_strain += 0.5 * V.dot(new, new) / ks
                 if rotation:
-                    n_x_f = V.cross(normal, force)
-                    m_i = V.scale(n_x_f, -arm_i)                # Eq. (10)
-                    m_j = V.scale(n_x_f, -arm_j)
-                    if rolling:
-                        m_r, e_roll, slip_roll = rolling_law(
-                            normal, V.sub(w_j, w_i), V.load_angular(roll, p, dim), ks,
-                            effective_radius(radius[i], radius[j]), fn, law[RR_FRIC], dt)
-                        V.store_angular(roll, p, m_r, dim)
-                        m_i = V.sub(m_i, m_r)
-                        m_j = V.add(m_j, m_r)
-                        e_strain += e_roll
-                        slip += slip_roll
                     m_own = V.add(m_own, m_i)
                     V.store_angular(torque_j, p, m_j, dim)
                 strain += e_strain
@@ -186,23 +104,29 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
 def ball_facet_kernel(dim, friction, rotation, rolling=False):
     """Compiled ball-facet force kernel (walls are body 2, the ball body 1).
 
-    For each ball the candidate facets are tested (Eq. 1-2 with the closest point on the
-    facet); of the touching ones, a contact whose closest point lies in the tangent plane
-    of a closer contact of the same wall is the same contact seen from a neighbouring
-    facet (a seam, edge or vertex) and is dropped, so a mesh never doubles a force.
-    Shear history moves with the contact when it passes from one facet to the next.
+    ``strain, e_slip, e_dash, power, worst = kernel(balls, contacts, walls, law, dt)``.
+    For each ball the candidate facets are tested (Eq. (1)–Eq. (2) with the closest point on
+    the facet); of the touching ones, a contact whose closest point lies in the tangent
+    plane of a closer contact of the same wall is the same contact seen from a
+    neighbouring facet (a seam, edge or vertex) and is dropped, so a mesh never doubles a
+    force. History moves with the contact when it passes from one facet to the next.
 
-    ``history[c]`` holds the shear force (dim columns), the rolling moment when
-    ``rolling`` (1 column in 2D, 3 in 3D) and a was-active flag (last column).
-    ``wall_force[c]`` is the force on the ball. Returns strain, slip and dashpot energies
+    ``contacts`` are the :class:`~granular.contact.state.FacetArrays` of a
+    :class:`~granular.contact.state.FacetContacts`: ``history[c]`` holds the law's columns
+    and a was-active flag (last column); ``force[c]`` is the force on the ball. ``walls``
+    is ``(facets, facet_wall, wall_velocity)``. Returns strain, slip and dashpot energies
     [J], the power of the walls on the balls [W] and the worst overlap ratio delta / R.
     """
     rolling = rolling and rotation and friction
+    features = (dim, friction, rotation, rolling)
 
     @pjit
-    def ball_facet_forces(pos, vel, omega, radius, mass, inertia, force_now, torque_now,
-                          wall_start, wall_facet, facets, facet_wall, wall_vel, history, law,
-                          dt, point, dist_of, accepted, wall_force, wall_torque):
+    def ball_facet_forces(balls, contacts, walls, law, dt):
+        pos, vel, omega, radius, mass, inertia, _, force_now, torque_now = balls
+        bodies = (mass, inertia, force_now, torque_now)
+        wall_start, wall_facet, history, point, dist_of, accepted, wall_force, wall_torque = \
+            contacts
+        facets, facet_wall, wall_vel = walls
         n = pos.shape[0]
         flag = history.shape[1] - 1
         strain = 0.0
@@ -217,7 +141,7 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False):
                 continue
             x = V.load(pos, i, dim)
             r = radius[i]
-            for c in range(lo, hi):                          # narrow phase, Eqs. (1)-(2)
+            for c in range(lo, hi):                          # narrow phase, Eq. (1)–Eq. (2)
                 q, _ = closest_on_facet(x, facets, wall_facet[c], dim)
                 V.store(point, c, q, dim)
                 dist_of[c] = V.norm(V.sub(q, x))
@@ -246,53 +170,27 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False):
                 if accepted[c] != 1:
                     continue
                 f = wall_facet[c]
-                q = V.load(point, c, dim)
                 dist = dist_of[c]
                 if dist > 0.0:
-                    normal = V.scale(V.sub(q, x), 1.0 / dist)
+                    normal = V.scale(V.sub(V.load(point, c, dim), x), 1.0 / dist)
                 else:
                     normal = facet_normal(facets, f, dim)
                 delta = r - dist                             # Eq. (2), ball-facet
                 arm = r - 0.5 * delta                        # Eq. (3)
                 v_wall = V.load(wall_vel, facet_wall[f], dim)
-                v_rel = relative_velocity(v, w, v_wall, V.ZERO, normal, arm, 0.0)
-                v_sync = v_rel
-                if law[DP_S] > 0.0:
-                    v_s, w_s = _synced(v, w, force_now, torque_now, mass, inertia, i, dt, dim,
-                                       rotation)
-                    v_sync = relative_velocity(v_s, w_s, v_wall, V.ZERO, normal, arm, 0.0)
-                elif law[DP_N] > 0.0:
-                    dv = V.scale(V.load(force_now, i, dim), -0.5 * dt / mass[i])
-                    v_sync = V.add(v_rel, V.scale(normal, V.dot(dv, normal)))
-                kn, ks = stiffness(r, -1.0, law, dim)
                 src = c
                 if history[c, flag] == 0.0:                  # contact moved across a seam
                     for s in range(lo, hi):
                         if accepted[s] != 1 and history[s, flag] > 0.0:
                             src = s
                             break
-                old = V.load(history, src, dim) if friction else V.ZERO
-                if friction and rotation and dim == 3:
-                    old = twisted(old, normal, w, V.ZERO, dt)
-                force, new, fn, slip, dash = linear_law(normal, delta, v_rel, old, kn, ks,
-                                                        mass[i], law, dt, friction, v_sync)
+                force, m_ball, _, e_strain, slip, dash = resolve(
+                    law, history, src, c, normal, delta, (arm, 0.0), (i, v, w, r),
+                    (-1, v_wall, V.ZERO, -1.0), bodies, dt, features)
                 on_ball = V.scale(force, -1.0)               # Eq. (10): the wall gets +F
                 V.store(wall_force, c, on_ball, dim)
-                e_strain = 0.5 * fn * delta                  # fn = kn delta
                 if rotation:
-                    m_ball = V.scale(V.cross(normal, force), -arm)
-                    if rolling:                              # the wall does not spin
-                        m_r, e_roll, slip_roll = rolling_law(
-                            normal, V.scale(w, -1.0), V.load_angular_at(history, src, dim, dim),
-                            ks, effective_radius(r, -1.0), fn, law[RR_FRIC], dt)
-                        V.store_angular_at(history, c, dim, m_r, dim)
-                        m_ball = V.sub(m_ball, m_r)
-                        e_strain += e_roll
-                        slip += slip_roll
                     V.store_angular(wall_torque, c, m_ball, dim)
-                if friction:
-                    V.store(history, c, new, dim)
-                    e_strain += 0.5 * V.dot(new, new) / ks
                 strain += e_strain
                 e_slip += slip
                 e_dash += dash
@@ -311,3 +209,37 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False):
         return strain, e_slip, e_dash, power, worst
 
     return ball_facet_forces
+
+
+class ContactForces:
+    """The force stage of the cycle: Eq. (1)–Eq. (10) on every candidate of both kinds of
+    contact, with the energies booked in the ledger.
+
+    Kernels are chosen for the scene's dimension and features and compiled for the law's
+    record type, so any :class:`~granular.contact.law.ContactLaw` plugs in.
+    """
+
+    def __init__(self, dim, law, rotation):
+        rolling = law.rolling and rotation
+        self.ball_ball = ball_ball_kernel(dim, law.friction, rotation, rolling)
+        self.ball_facet = ball_facet_kernel(dim, law.friction, rotation, rolling)
+        self.record = law.params()
+        #: The largest overlap / smaller radius of the last evaluation.
+        self.worst_overlap = 0.0
+
+    def __call__(self, balls, ball_contacts, facet_contacts, walls, dt, ledger):
+        """F(x) of every contact at the balls' current positions; returns nothing, the
+        forces are in the contacts' arrays."""
+        arrays = balls.arrays()
+        strain, slip, dash, worst = self.ball_ball(arrays, ball_contacts.arrays, self.record,
+                                                   dt)
+        power = 0.0
+        if walls.n_facets:
+            s2, sl2, d2, power, worst2 = self.ball_facet(
+                arrays, facet_contacts.arrays, walls.arrays(), self.record, dt)
+            strain += s2
+            slip += sl2
+            dash += d2
+            worst = max(worst, worst2)
+        ledger.book_contacts(strain, slip, dash, power, dt)
+        self.worst_overlap = worst

@@ -1,24 +1,34 @@
-"""PFC's linear contact model: Eqs. (4)-(9) of the source study.
+"""PFC's linear contact model: Eq. (4)–Eq. (9) of the source study.
 
-The law is written once, on 3-vectors (see :mod:`granular._vec`), and used by both the
-ball-ball and the ball-facet kernels, in 2D and in 3D. Its sub-models run in one fixed
-order: normal spring (Eq. 5), normal dashpot, shear spring (Eqs. 6-8) with the stored
-shear force turned into the current contact plane, Coulomb limit (Eq. 9), shear dashpot.
+The law is written once, on 3-vectors (see :mod:`granular._vec`), and serves ball-ball and
+ball-facet contacts, in 2D and in 3D, through the contact-law protocol of
+:mod:`granular.contact.law`. Its sub-models run in one fixed order: normal spring
+(Eq. (5)), normal dashpot, shear spring (Eq. (6)–Eq. (8)) with the stored shear force turned
+into the current contact plane, Coulomb limit (Eq. (9)), shear dashpot; then rolling
+resistance (:mod:`granular.contact.rolling`).
 """
+import dataclasses
 import math
+from collections import namedtuple
 
 import numpy as np
 
 from .. import _vec as V
 from .._jit import inline, njit
 from ..errors import InputError
+from .law import ContactLaw, register_response
+from .rolling import effective_radius, rolling_law
+from .tangential import in_plane, twisted
 
-# Layout of the packed parameter array that kernels receive (float64).
-EMOD, KRATIO, KN, KS, FRIC, DP_N, DP_S, DP_MODE, DEFORMABLE, RR_FRIC = range(10)
-N_PARAMS = 10
+#: The linear law's record in compiled code (all floats; ``deformable`` 1 for the
+#: deformability rule, 0 for direct stiffnesses).
+LinearParams = namedtuple("LinearParams", "emod kratio kn ks fric dp_nratio dp_sratio "
+                                          "dp_mode deformable rr_fric")
 
 
 def _check_number(name, value, *, low=None, low_inclusive=True, fix=""):
+    if isinstance(value, bool):
+        raise InputError(f"LinearModel: {name}={value!r} is not a number. {fix}")
     try:
         value = float(value)
     except (TypeError, ValueError):
@@ -31,8 +41,9 @@ def _check_number(name, value, *, low=None, low_inclusive=True, fix=""):
     return value
 
 
-class LinearModel:
-    """PFC's linear contact model with optional viscous dashpots (Eqs. 4-9).
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class LinearModel(ContactLaw):
+    """PFC's linear contact model with optional viscous dashpots (Eq. (4)–Eq. (9)).
 
     Stiffnesses follow PFC's deformability rule unless given directly::
 
@@ -40,6 +51,9 @@ class LinearModel:
         A = 2 r t (2D, t = 1 m)  or  pi r^2 (3D)
         ball-ball:  r = min(R1, R2),  L = R1 + R2
         ball-facet: r = R,            L = R
+
+    Validated on construction and immutable: ``model.replace(fric=0.5)`` gives a new,
+    checked model.
 
     Parameters
     ----------
@@ -72,10 +86,22 @@ class LinearModel:
     6283.185
     >>> m.normal_stiffness(0.004, 0.004, dim=2)             # 2D: E * t
     1000000.0
+    >>> m.replace(fric=0.5).fric
+    0.5
     """
 
-    def __init__(self, emod=None, kratio=1.0, fric=0.0, dp_nratio=0.0, dp_sratio=0.0,
-                 dp_mode=0, kn=None, ks=None, rr_fric=0.0):
+    emod: float = None
+    kratio: float = 1.0
+    fric: float = 0.0
+    dp_nratio: float = 0.0
+    dp_sratio: float = 0.0
+    dp_mode: int = 0
+    kn: float = None
+    ks: float = None
+    rr_fric: float = 0.0
+
+    def __post_init__(self):
+        emod, kn, ks = self.emod, self.kn, self.ks
         if (emod is None) == (kn is None):
             raise InputError("LinearModel: give exactly one of emod= (deformability rule, "
                              "Pa) or kn= (direct normal stiffness, N/m).")
@@ -84,29 +110,34 @@ class LinearModel:
                              "emod= the shear stiffness is kn / kratio. Give kratio= instead, "
                              "or kn= and ks=.")
         fix_pos = "Use a positive value."
-        self.emod = None if emod is None else _check_number("emod", emod, low=0.0,
-                                                              low_inclusive=False, fix=fix_pos)
-        self.kn = None if kn is None else _check_number("kn", kn, low=0.0,
-                                                        low_inclusive=False, fix=fix_pos)
-        self.kratio = _check_number("kratio", kratio, low=0.0, low_inclusive=False, fix=fix_pos)
-        self.ks = None if ks is None else _check_number("ks", ks, low=0.0, fix=fix_pos)
-        self.fric = _check_number("fric", fric, low=0.0, fix="Use mu >= 0 (0: frictionless).")
-        for name, value in (("dp_nratio", dp_nratio), ("dp_sratio", dp_sratio)):
-            v = _check_number(name, value, low=0.0, fix="Use a damping ratio in [0, 1).")
+        checked = dict(
+            emod=None if emod is None else _check_number("emod", emod, low=0.0,
+                                                         low_inclusive=False, fix=fix_pos),
+            kn=None if kn is None else _check_number("kn", kn, low=0.0, low_inclusive=False,
+                                                     fix=fix_pos),
+            kratio=_check_number("kratio", self.kratio, low=0.0, low_inclusive=False,
+                                 fix=fix_pos),
+            ks=None if ks is None else _check_number("ks", ks, low=0.0, fix=fix_pos),
+            fric=_check_number("fric", self.fric, low=0.0,
+                               fix="Use mu >= 0 (0: frictionless)."),
+            rr_fric=_check_number("rr_fric", self.rr_fric, low=0.0,
+                                  fix="Use mu_r >= 0 (0: no rolling resistance)."))
+        for name in ("dp_nratio", "dp_sratio"):
+            v = _check_number(name, getattr(self, name), low=0.0,
+                              fix="Use a damping ratio in [0, 1).")
             if v >= 1.0:
                 raise InputError(f"LinearModel: {name}={v} must be < 1 (1 is critical "
                                  "damping, where no rebound exists). Use a value in [0, 1).")
-        self.dp_nratio = float(dp_nratio)
-        self.dp_sratio = float(dp_sratio)
-        if dp_mode not in (0, 1, 2, 3):
-            raise InputError(f"LinearModel: dp_mode={dp_mode!r} must be 0, 1, 2 or 3 "
+            checked[name] = v
+        if self.dp_mode not in (0, 1, 2, 3) or isinstance(self.dp_mode, bool):
+            raise InputError(f"LinearModel: dp_mode={self.dp_mode!r} must be 0, 1, 2 or 3 "
                              "(PFC's dashpot modes).")
-        self.dp_mode = int(dp_mode)
-        self.rr_fric = _check_number("rr_fric", rr_fric, low=0.0,
-                                     fix="Use mu_r >= 0 (0: no rolling resistance).")
-        if self.rr_fric > 0.0 and self.fric == 0.0:
+        checked["dp_mode"] = int(self.dp_mode)
+        if checked["rr_fric"] > 0.0 and checked["fric"] == 0.0:
             raise InputError("LinearModel: rr_fric > 0 needs fric > 0 (rolling resistance "
                              "uses the shear stiffness of a frictional contact).")
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
 
     @property
     def friction(self):
@@ -123,19 +154,50 @@ class LinearModel:
         return self.dp_nratio > 0.0 or self.dp_sratio > 0.0
 
     def params(self):
-        """The parameters packed for the kernels (see the index constants of this module)."""
-        p = np.zeros(N_PARAMS)
-        p[EMOD] = self.emod or 0.0
-        p[KRATIO] = self.kratio
-        p[KN] = self.kn or 0.0
-        p[KS] = self.ks if self.ks is not None else (self.kn or 0.0) / self.kratio
-        p[FRIC] = self.fric
-        p[DP_N] = self.dp_nratio
-        p[DP_S] = self.dp_sratio
-        p[DP_MODE] = self.dp_mode
-        p[DEFORMABLE] = 1.0 if self.emod is not None else 0.0
-        p[RR_FRIC] = self.rr_fric
-        return p
+        """The parameters as the kernels receive them (:data:`LinearParams`)."""
+        return LinearParams(
+            emod=self.emod or 0.0, kratio=self.kratio, kn=self.kn or 0.0,
+            ks=self.ks if self.ks is not None else (self.kn or 0.0) / self.kratio,
+            fric=self.fric, dp_nratio=self.dp_nratio, dp_sratio=self.dp_sratio,
+            dp_mode=float(self.dp_mode), deformable=1.0 if self.emod is not None else 0.0,
+            rr_fric=self.rr_fric)
+
+    def history_columns(self, dim):
+        """Shear force (dim columns) when frictional, rolling moment (1 in 2D, 3 in 3D)
+        when it resists rolling."""
+        out = ()
+        if self.friction:
+            out += (("shear", dim),)
+        if self.rolling:
+            out += (("rolling", V.angular_dim(dim)),)
+        return out
+
+    def stiffness(self, r1, r2, dim):
+        """``(kn, ks)`` [N/m] arrays for arrays of radii; ``r2 < 0`` marks ball-facet."""
+        r1 = np.asarray(r1, dtype=float)
+        r2 = np.broadcast_to(np.asarray(r2, dtype=float), r1.shape)
+        return stiffness_of(np.ascontiguousarray(r1), np.ascontiguousarray(r2),
+                            self.params(), dim)
+
+    def timestep_factor(self):
+        """The dashpots' shortening of the critical timestep (see
+        :func:`granular.timestep.dashpot_factor`)."""
+        zeta = max(self.dp_nratio, self.dp_sratio)
+        return float(np.sqrt(1.0 + zeta * zeta) - zeta)
+
+    def stored_energy(self, delta, r1, r2, history, dim):
+        """Strain energy [J] of contacts: normal spring, shear spring, rolling spring."""
+        kn, ks = self.stiffness(r1, r2, dim)
+        e = 0.5 * kn * delta**2
+        cols = self.columns(dim)
+        if "shear" in cols:
+            s = history[:, cols["shear"]]
+            e = e + 0.5 * np.sum(s * s, axis=1) / ks
+        if "rolling" in cols:
+            m = history[:, cols["rolling"]]
+            r_eff = np.where(np.asarray(r2) < 0, r1, r1 * r2 / (r1 + r2))
+            e = e + 0.5 * np.sum(m * m, axis=1) / (ks * r_eff * r_eff)
+        return float(np.sum(e))
 
     def normal_stiffness(self, r1, r2=None, *, dim):
         """kn [N/m] of a ball-ball contact (radii r1, r2 [m]) or ball-facet (r2=None)."""
@@ -158,51 +220,39 @@ def stiffness(r1, r2, law, dim):
 
     Deformability rule (PFC): kn = A E* / L with A = 2 r (2D) or pi r^2 (3D).
     """
-    if law[DEFORMABLE] == 0.0:
-        return law[KN], law[KS]
+    if law.deformable == 0.0:
+        return law.kn, law.ks
     if r2 < 0.0:
         r_bar = r1
         length = r1
     else:
         r_bar = min(r1, r2)
         length = r1 + r2
-    kn = V.area_of(r_bar, dim) * law[EMOD] / length
-    return kn, kn / law[KRATIO]
-
-
-@inline
-def in_plane(a, normal):
-    """``a`` turned into the plane normal to ``normal``, keeping its magnitude (the stored
-    shear force or rolling moment follows the contact plane as it rotates)."""
-    old2 = V.dot(a, a)
-    b = V.sub(a, V.scale(normal, V.dot(a, normal)))
-    b2 = V.dot(b, b)
-    if b2 > 0.0 and b2 != old2:
-        return V.scale(b, math.sqrt(old2 / b2))
-    return b
+    kn = V.area_of(r_bar, dim) * law.emod / length
+    return kn, kn / law.kratio
 
 
 @inline
 def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction, v_sync):
     """Force on body 2 of a contact, and the contact's new shear spring force.
 
-    Implements Eqs. (4)-(9). ``normal`` points from body 1 to body 2, ``delta > 0`` is the
-    overlap (Eq. 2), ``v_rel`` the velocity of body 2 relative to body 1 at the contact
+    Implements Eq. (4)–Eq. (9). ``normal`` points from body 1 to body 2, ``delta > 0`` is the
+    overlap (Eq. (2)), ``v_rel`` the velocity of body 2 relative to body 1 at the contact
     point (at the half step, as in PFC's leapfrog), ``shear`` the shear spring force stored
     at the previous step (3-vectors). ``v_sync`` is ``v_rel`` estimated at the force's own
     time; it only books the dashpot's dissipation (power F_d . v), which stays second-order
     accurate that way.
 
     Returns ``(force, shear_new, fn_spring, e_slip, e_dashpot)``: the contact force on
-    body 2 [N] (body 1 gets minus it, Eq. 10), the updated shear spring force, the normal
+    body 2 [N] (body 1 gets minus it, Eq. (10)), the updated shear spring force, the normal
     spring force, the energy lost to slip and to the dashpots in this step [J].
     """
     fn_spring = kn * delta                                  # Eq. (5), never tensile
     v_n = V.dot(v_rel, normal)
     fn_dash = 0.0
-    if law[DP_N] > 0.0:
-        fn_dash = -2.0 * law[DP_N] * math.sqrt(m_eff * kn) * v_n
-        mode = law[DP_MODE]
+    if law.dp_nratio > 0.0:
+        fn_dash = -2.0 * law.dp_nratio * math.sqrt(m_eff * kn) * v_n
+        mode = law.dp_mode
         if (mode == 1.0 or mode == 3.0) and fn_spring + fn_dash < 0.0:
             fn_dash = -fn_spring                           # no-tension normal force
     force = V.scale(normal, fn_spring + fn_dash)            # Eq. (4), normal part
@@ -213,8 +263,8 @@ def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction, v_
         v_t = V.sub(v_rel, V.scale(normal, v_n))            # Eq. (6): tangential velocity
         # Turn the stored force into the current contact plane, keeping its magnitude.
         s = in_plane(shear, normal)
-        trial = V.sub(s, V.scale(v_t, ks * dt))             # Eqs. (7)-(8): dF = -ks V dt
-        f_max = law[FRIC] * fn_spring                       # Eq. (9): Coulomb limit
+        trial = V.sub(s, V.scale(v_t, ks * dt))             # Eq. (7)–Eq. (8): dF = -ks V dt
+        f_max = law.fric * fn_spring                       # Eq. (9): Coulomb limit
         trial2 = V.dot(trial, trial)
         sliding = trial2 > f_max * f_max
         if sliding:
@@ -224,10 +274,10 @@ def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction, v_
         else:
             shear_new = trial
         force = V.add(force, shear_new)
-        if law[DP_S] > 0.0:
-            mode = law[DP_MODE]
+        if law.dp_sratio > 0.0:
+            mode = law.dp_mode
             if not (sliding and (mode == 2.0 or mode == 3.0)):
-                cs = 2.0 * law[DP_S] * math.sqrt(m_eff * ks)
+                cs = 2.0 * law.dp_sratio * math.sqrt(m_eff * ks)
                 force = V.sub(force, V.scale(v_t, cs))
                 v_t_sync = V.sub(v_sync, V.scale(normal, V.dot(v_sync, normal)))
                 e_dash += cs * V.dot(v_t, v_t_sync) * dt
@@ -242,3 +292,33 @@ def stiffness_of(r1, r2, law, dim):
     for c in range(r1.shape[0]):
         kn[c], ks[c] = stiffness(r1[c], r2[c], law, dim)
     return kn, ks
+
+
+@inline
+def linear_response(law, c, history, src, dst, dt, dim, friction, rotation, rolling):
+    """The linear law's response to one contact (the protocol's
+    :func:`~granular.contact.law.respond`): normal, damping and tangential sub-models
+    (:func:`linear_law`), then rolling resistance. History: the shear force in columns
+    ``0:dim``, the rolling moment after it."""
+    kn, ks = stiffness(c.r_1, c.r_2, law, dim)
+    old = V.load(history, src, dim) if friction else V.ZERO
+    if friction and rotation and dim == 3:
+        old = twisted(old, c.normal, c.w_1, c.w_2, dt)
+    force, new, fn, e_slip, e_dash = linear_law(c.normal, c.delta, c.v_rel, old, kn, ks,
+                                                c.m_eff, law, dt, friction, c.v_sync)
+    e_strain = 0.5 * fn * c.delta                            # fn = kn delta
+    if friction:
+        V.store(history, dst, new, dim)
+        e_strain += 0.5 * V.dot(new, new) / ks
+    m_roll = V.ZERO
+    if rolling:
+        m_roll, e_roll, slip_roll = rolling_law(
+            c.normal, V.sub(c.w_2, c.w_1), V.load_angular_at(history, src, dim, dim), ks,
+            effective_radius(c.r_1, c.r_2), fn, law.rr_fric, dt)
+        V.store_angular_at(history, dst, dim, m_roll, dim)
+        e_strain += e_roll
+        e_slip += slip_roll
+    return force, m_roll, fn, e_strain, e_slip, e_dash
+
+
+register_response(LinearParams, linear_response)

@@ -14,7 +14,7 @@ import math
 
 from .. import _vec as V
 from .._jit import inline
-from .linear import in_plane
+from .tangential import in_plane
 
 
 @inline

@@ -13,8 +13,10 @@ import warnings
 import numpy as np
 
 from .. import walls
+from .._vec import ball_volume
 from ..contact.linear import LinearModel
 from ..cycle import Simulation
+from ..errors import InputError
 from ..scene import Scene
 
 BOX_M = (1.5, 0.4, 1.0)
@@ -50,13 +52,17 @@ TABLE5 = {5: (111, 24.0), 6: (128, 25.5)}
 def case_geometry(case, length=None, height=None):
     """(L, H, S) [m] of a case, with optional custom L and H."""
     if case not in CASES:
-        raise ValueError(f"case={case!r}: the source study has cases 1-6 (Tables 2-3).")
+        raise InputError(f"case={case!r}: the source study has cases 1-6 (Tables 2-3).")
     _, L, H, S = CASES[case]
     return (L if length is None else float(length), H if height is None else float(height), S)
 
 
-def column_walls(dim, L, S=None, box=BOX_M):
-    """The model box, baffle 1 at x = L and (cases 5-6) baffle 2 at x = L + S."""
+def column_walls(dim, L, S=None, box=BOX_M, baffle_velocity=None):
+    """The model box, baffle 1 at x = L and (cases 5-6) baffle 2 at x = L + S.
+
+    ``baffle_velocity`` (a velocity or a function of time, e.g. ``walls.lift(speed,
+    dim)``) moves baffle 1.
+    """
     width, top = box[1], box[2]
     if dim == 2:
         lo, hi = (0.0, 0.0), (box[0], top)
@@ -65,7 +71,7 @@ def column_walls(dim, L, S=None, box=BOX_M):
         lo, hi = (0.0, 0.0, 0.0), box
         span_lo, span_hi = (0.0, 0.0), (width, top)
     out = [walls.box(lo, hi, name="box"),
-           walls.baffle(L, span_lo, span_hi, name="baffle 1")]
+           walls.baffle(L, span_lo, span_hi, velocity=baffle_velocity, name="baffle 1")]
     if S is not None:
         out.append(walls.baffle(L + S, span_lo, span_hi, name="baffle 2"))
     return out
@@ -73,7 +79,9 @@ def column_walls(dim, L, S=None, box=BOX_M):
 
 #: The modules a packing depends on besides the compiled ones (see ``_jit``) and the
 #: packing functions themselves: an edit to any of them makes a fresh packing.
-PACKING_SOURCES = ("cycle.py", "scene.py", "walls.py", "timestep.py")
+PACKING_SOURCES = ("cycle.py", "scene.py", "walls.py", "timestep.py", "events.py",
+                   "exits.py", "running.py", "overlaps.py", "contact/law.py",
+                   "contact/state.py")
 
 
 def _packing_file(*key):
@@ -136,7 +144,7 @@ def _pack(dim, L, H, r_min, ratio, density, seed, width, settle_model, progress,
     per_axis = [max(int(e // pitch), 1) for e in extent]
     # Fill high enough that the settled packing still reaches H: the lattice is loose
     # (solid fraction phi0), a settled random packing is about DENSE[dim].
-    ball = (math.pi * r_mid**2) if dim == 2 else (4.0 / 3.0 * math.pi * r_mid**3)
+    ball = float(ball_volume(r_mid, dim))
     per_layer = np.prod(per_axis) - 0.5 * (np.prod(per_axis) - np.prod(
         [max(p - 1, 1) for p in per_axis]))
     phi0 = per_layer * ball / (np.prod(extent) * pitch)
@@ -221,12 +229,11 @@ def column_porosity(pos, radius, dim, L, H, width=BOX_M[1]):
     d = H - pos[:, -1]                                   # centre depth below the top
     r = radius
     h = np.clip(r - d, 0.0, 2.0 * r)                     # height of the part above H
+    full = ball_volume(r, dim)
     if dim == 3:
-        full = 4.0 / 3.0 * math.pi * r**3
         above = math.pi * h * h * (3.0 * r - h) / 3.0
         volume = L * width * H
     else:
-        full = math.pi * r * r
         c = np.clip((r - h) / r, -1.0, 1.0)               # cos of the half angle
         above = r * r * (np.arccos(c) - c * np.sqrt(1.0 - c * c))
         volume = L * H
@@ -234,7 +241,7 @@ def column_porosity(pos, radius, dim, L, H, width=BOX_M[1]):
 
 
 def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,
-                 rotation=True, progress=False, threads=None):
+                 rotation=True, progress=False, threads=None, baffle_velocity=None):
     """The scene of a case: box, baffles and a settled column (baffle 1 still in place).
 
     ``scale`` multiplies the ball radii (``scale > 1``: fewer, larger balls).
@@ -246,7 +253,7 @@ def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,
                               threads=threads)
     scene = Scene(dim=dim, rotation=rotation)
     scene.add_balls(pos, radius, density=TABLE1["density"])
-    for w in column_walls(dim, L, S):
+    for w in column_walls(dim, L, S, baffle_velocity=baffle_velocity):
         scene.add_wall(w)
     info = dict(case=case, dim=dim, L=L, H=H, S=S, scale=scale, seed=seed,
                 particles=len(radius), porosity=column_porosity(pos, radius, dim, L, H),
@@ -352,10 +359,9 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
     """
     import time as _time
     scene, info = column_scene(case, dim, scale, length, height, seed, rotation=rotation,
-                               threads=threads)
-    if baffle_speed:
-        baffle = scene.walls[1]
-        baffle.velocity_function = walls.lift(baffle_speed, dim)
+                               threads=threads,
+                               baffle_velocity=walls.lift(baffle_speed, dim) if baffle_speed
+                               else None)
     model = model or default_model(**CALIBRATED)
     t0 = _time.perf_counter()
     with warnings.catch_warnings():

@@ -1,0 +1,115 @@
+"""The per-contact sequence, written once for every kind of contact.
+
+Given a contact's geometry (normal, overlap and the lever arms of Eq. (3)) and its two
+bodies, :func:`resolve` runs the steps that every contact takes, whatever its kind
+(ball-ball or ball-facet) and its law:
+
+1. relative velocity at the contact point (Eq. (6));
+2. the synchronised relative velocity that books dashpot losses (only with a dashpot);
+3. the law's response (:func:`granular.contact.law.respond`: its sub-models normal,
+   damping, tangential, rolling in that fixed order, Eq. (4)–Eq. (9));
+4. the moments of the contact force about both centres (Eq. (10)).
+
+A body is a tuple ``(index, v, w, r)`` of its index in the ball arrays, velocity, spin
+(3-vectors) and radius; a wall is body 2 with index -1, its velocity, no spin and
+``r = -1``.
+"""
+from collections import namedtuple
+
+from .. import _vec as V
+from .._jit import inline
+from .law import respond
+
+#: One contact as the law sees it (3-vectors and floats; ``r_2 < 0`` marks a facet).
+Contact = namedtuple("Contact", "normal delta v_rel v_sync w_1 w_2 r_1 r_2 m_eff")
+
+
+@inline
+def relative_velocity(v_1, w_1, v_2, w_2, normal, arm_1, arm_2):
+    """Velocity of body 2 relative to body 1 at the contact point (Eq. (6)).
+
+    The contact point is ``arm_1`` from body 1's centre along ``normal`` and ``arm_2``
+    from body 2's centre against it: v_rel = (v2 + w2 x (-arm_2 n)) - (v1 + w1 x (arm_1 n)).
+    In 2D its tangential part is Eq. (6)'s V^s = (v2 - v1).t - w2 arm_2 - w1 arm_1.
+    Both spin terms share the normal: v_rel = v2 - v1 - (arm_1 w1 + arm_2 w2) x n.
+    """
+    return V.sub(V.sub(v_2, v_1),
+                 V.cross(V.add(V.scale(w_1, arm_1), V.scale(w_2, arm_2)), normal))
+
+
+@inline
+def synced(v, w, bodies, i, dt, dim, rotation):
+    """Ball i's velocity and spin advanced half a step with its current force and moment:
+    the estimate at the force's own time that books dashpot dissipation (``v_sync``)."""
+    mass, inertia, force_now, torque_now = bodies
+    h = 0.5 * dt
+    v_s = V.add(v, V.scale(V.load(force_now, i, dim), h / mass[i]))
+    if not rotation:
+        return v_s, V.ZERO
+    return v_s, V.add(w, V.scale(V.load_angular(torque_now, i, dim), h / inertia[i]))
+
+
+@inline
+def synced_velocity(law, v_rel, normal, arms, one, two, bodies, dt, dim, rotation):
+    """v_rel estimated at the force's own time (half a step on), where a dashpot needs it."""
+    if law.dp_sratio > 0.0:
+        v_s1, w_s1 = synced(one[1], one[2], bodies, one[0], dt, dim, rotation)
+        if two[0] < 0:
+            v_s2, w_s2 = two[1], two[2]
+        else:
+            v_s2, w_s2 = synced(two[1], two[2], bodies, two[0], dt, dim, rotation)
+        return relative_velocity(v_s1, w_s1, v_s2, w_s2, normal, arms[0], arms[1])
+    if law.dp_nratio > 0.0:
+        # only the normal part is needed, and spin adds nothing along n
+        mass, _, force_now, _ = bodies
+        i = one[0]
+        j = two[0]
+        if j < 0:
+            dv = V.scale(V.load(force_now, i, dim), -0.5 * dt / mass[i])
+        else:
+            dv = V.sub(V.scale(V.load(force_now, j, dim), 0.5 * dt / mass[j]),
+                       V.scale(V.load(force_now, i, dim), 0.5 * dt / mass[i]))
+        return V.add(v_rel, V.scale(normal, V.dot(dv, normal)))
+    return v_rel
+
+
+@inline
+def resolve(law, history, src, dst, normal, delta, arms, one, two, bodies, dt, features):
+    """Force and moments of one contact: the sequence of this module's docstring.
+
+    ``arms`` = (arm_1, arm_2) (Eq. (3)); ``bodies`` = (mass, inertia, force_now,
+    torque_now) arrays; ``features`` = (dim, friction, rotation, rolling). The law reads
+    history row ``src`` and writes row ``dst``.
+
+    Returns ``(force on body 2, moment on body 1, moment on body 2, e_strain, e_slip,
+    e_dash)``.
+    """
+    dim, friction, rotation, rolling = features
+    mass = bodies[0]
+    i = one[0]
+    j = two[0]
+    v_rel = relative_velocity(one[1], one[2], two[1], two[2], normal, arms[0], arms[1])
+    v_sync = synced_velocity(law, v_rel, normal, arms, one, two, bodies, dt, dim, rotation)
+    m_eff = mass[i] if j < 0 else mass[i] * mass[j] / (mass[i] + mass[j])
+    contact = Contact(normal, delta, v_rel, v_sync, one[2], two[2], one[3], two[3], m_eff)
+    force, m_roll, _, e_strain, e_slip, e_dash = respond(
+        law, contact, history, src, dst, dt, dim, friction, rotation, rolling)
+    m_1 = V.ZERO
+    m_2 = V.ZERO
+    if rotation:
+        n_x_f = V.cross(normal, force)
+        m_1 = V.scale(n_x_f, -arms[0])                      # Eq. (10)
+        m_2 = V.scale(n_x_f, -arms[1])
+        if rolling:
+            m_1 = V.sub(m_1, m_roll)
+            m_2 = V.add(m_2, m_roll)
+    return force, m_1, m_2, e_strain, e_slip, e_dash
+
+
+@inline
+def smaller_radius(r_1, r_2):
+    """min(R1, R2) of a ball pair, R1 for a ball and a facet (``r_2 < 0``)."""
+    return r_1 if r_2 < 0.0 else min(r_1, r_2)
+
+
+__all__ = ["Contact", "relative_velocity", "resolve", "smaller_radius"]

@@ -1,0 +1,53 @@
+"""The shear spring's stored force follows the contact as it turns (PFC's two rotations).
+
+Between steps a contact's normal turns and the pair spins about it. The stored shear
+force (and a rolling moment) is carried along: turned into the current contact plane
+keeping its magnitude (:func:`in_plane`), and in 3D turned about the normal by the
+pair's mean spin about it (:func:`twisted`). Laws call these before the increment of
+Eq. (7)–Eq. (8).
+"""
+import math
+
+from .. import _vec as V
+from .._jit import inline
+
+#: Below this angle [rad] :func:`_sin_versin` uses its series, whose first omitted terms
+#: (phi^9/9! and phi^10/10!) are under 1e-17 relative there: equal to libm's sin and cos.
+SERIES_ANGLE = 0.03
+
+
+@inline
+def in_plane(a, normal):
+    """``a`` turned into the plane normal to ``normal``, keeping its magnitude (the stored
+    shear force or rolling moment follows the contact plane as it rotates)."""
+    old2 = V.dot(a, a)
+    b = V.sub(a, V.scale(normal, V.dot(a, normal)))
+    b2 = V.dot(b, b)
+    if b2 > 0.0 and b2 != old2:
+        return V.scale(b, math.sqrt(old2 / b2))
+    return b
+
+
+@inline
+def twisted(shear, normal, w_1, w_2, dt):
+    """The stored shear force turned about the contact normal by the contact's mean spin
+    about it, ((w_1 + w_2) / 2 . n) dt: PFC's second rotation of the shear force, so that
+    a pair spinning rigidly about its line of centres carries its shear force along."""
+    phi = 0.5 * V.dot(V.add(w_1, w_2), normal) * dt
+    s, one_minus_c = _sin_versin(phi)
+    return V.add(V.sub(shear, V.scale(shear, one_minus_c)),
+                 V.add(V.scale(V.cross(normal, shear), s),
+                       V.scale(normal, V.dot(normal, shear) * one_minus_c)))
+
+
+@inline
+def _sin_versin(phi):
+    """(sin phi, 1 - cos phi). A step turns a contact by omega dt ~ 1e-4 rad, where the
+    Taylor series is exact to round-off and far cheaper than calls to sin and cos."""
+    if abs(phi) < SERIES_ANGLE:
+        p2 = phi * phi
+        s = phi * (1.0 - p2 * (1 / 6) * (1.0 - p2 * (1 / 20) * (1.0 - p2 * (1 / 42))))
+        vers = 0.5 * p2 * (1.0 - p2 * (1 / 12) * (1.0 - p2 * (1 / 30) * (1.0 - p2 * (1 / 56))))
+        return s, vers
+    half = math.sin(0.5 * phi)
+    return math.sin(phi), 2.0 * half * half         # 1 - cos without cancellation
