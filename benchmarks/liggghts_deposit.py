@@ -3,7 +3,7 @@
     python benchmarks/liggghts_deposit.py docs/results/case1_3d_s1.json --ranks 2
 
 Reads a `granular collapse --dim 3 --json` record, writes the same case (same packing
-seed, scale and model defaults) as a LIGGGHTS deck with `granular.liggghts.collapse_deck`,
+seed, scale and model defaults) as a LIGGGHTS deck with `granular.tools.liggghts.collapse_deck`,
 runs it for the record's simulated time, reads the final dump back and measures the
 deposit with granular's tools. Writes docs/results/liggghts_<record name>.json.
 """
@@ -16,7 +16,7 @@ import tempfile
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, ".."))
-from granular.bench_liggghts import find_liggghts, liggghts_deposit  # noqa: E402
+from granular.tools.bench_liggghts import find_liggghts, liggghts_deposit  # noqa: E402
 
 #: The deposit figures compared (the baffle-2 ones exist for cases 5-6 only).
 MEASURES = ("height_mm", "length_mm", "angle_deg", "baffle2_height_mm", "baffle2_angle_deg")

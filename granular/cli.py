@@ -5,7 +5,7 @@ import sys
 
 
 def _demo(args):
-    from .demo import format_ledger, pour_demo
+    from .tools.demo import format_ledger, pour_demo
     sim, rep = pour_demo(dim=args.dim, n=args.n, seed=args.seed, figure=args.plot,
                          sim_time=args.time, progress=not args.quiet)
     print(f"granular demo: {rep['particles']} {'discs' if args.dim == 2 else 'spheres'} "
@@ -20,28 +20,28 @@ def _demo(args):
 
 
 def _collapse(args):
-    from .collapse_job import main as collapse_main
+    from .tools.collapse import main as collapse_main
     return collapse_main(args)
 
 
 def _calibrate(args):
-    from .calibrate import main as calibrate_main
+    from .tools.calibrate import main as calibrate_main
     return calibrate_main(args)
 
 
 def _bench(args):
     if args.vs_liggghts:
-        from .bench_liggghts import main as vs_main
+        from .tools.bench_liggghts import main as vs_main
         return vs_main(args)
     if args.accuracy:
-        from .bench_accuracy import main as accuracy_main
+        from .tools.bench_accuracy import main as accuracy_main
         return accuracy_main(args)
-    from .bench import main as bench_main
+    from .tools.bench import main as bench_main
     return bench_main(args)
 
 
 def _export(args):
-    from .liggghts import collapse_deck
+    from .tools.liggghts import collapse_deck
     deck, scene, info = collapse_deck(args.liggghts, case=args.case, scale=args.scale,
                                       seed=args.seed, steps=args.steps, time=args.time,
                                       dump_every=args.dump_every,
@@ -50,7 +50,7 @@ def _export(args):
           f"{len(scene.walls)} walls -> {deck}")
     print(f"  run it: cd {args.liggghts} && liggghts -in {deck.rsplit('/', 1)[-1]}   "
           "(or mpirun -np P liggghts -in ...)")
-    print("  read it back: granular.liggghts.read_dump(...) and scene_from_frame(...)")
+    print("  read it back: granular.tools.liggghts.read_dump(...) and scene_from_frame(...)")
     return 0
 
 
@@ -69,7 +69,7 @@ def main(argv=None):
     d.add_argument("--plot", default="demo.png", help="figure file ('' for none)")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=_demo)
-    from .collapse_job import DEFAULT_RESTITUTION, DEFAULT_RR_FRIC
+    from .tools.collapse import DEFAULT_RESTITUTION, DEFAULT_RR_FRIC
     c = sub.add_parser("collapse", help="the paper's column collapse (Tables 2-5), measured "
                        "and compared with PFC and the experiment")
     c.add_argument("--case", type=int, default=1, choices=range(1, 7))

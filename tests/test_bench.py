@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from granular import bench, bench_accuracy
+from granular.tools import bench, bench_accuracy
 
 
 @pytest.mark.parametrize("dim", [2, 3])

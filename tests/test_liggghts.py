@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import granular as gr
-from granular import liggghts as lg
+from granular.tools import liggghts as lg
 from granular.errors import InputError
 
 
@@ -105,7 +105,7 @@ def test_liggghts_runs_two_walls_and_a_removal(tmp_path):
     """LIGGGHTS 3.8 accepts a single mesh wall fix: the deck's walls share one, made again
     over the walls left when the gate goes. A ball sent at 1 m/s towards the gate (no
     gravity) bounces back from it if the gate stays, and passes if it went first."""
-    from granular.bench_liggghts import run_liggghts
+    from granular.tools.bench_liggghts import run_liggghts
     model = gr.LinearModel(emod=1e6, kratio=1.0, fric=0.35)
     ends = {}
     for remove_at in (0.005, 0.05):                  # the ball reaches the gate at 0.0105 s
@@ -133,7 +133,7 @@ def test_liggghts_runs_the_deck_and_agrees_on_resting_overlap(tmp_path):
     s.add_wall(gr.walls.box((0, 0, 0), (0.04, 0.04, 0.04)))
     model = gr.LinearModel(emod=1e6, kratio=1.0, fric=0.3, dp_nratio=0.7)
     deck = lg.write_deck(s, model, tmp_path, time=0.3)
-    from granular.bench_liggghts import run_liggghts
+    from granular.tools.bench_liggghts import run_liggghts
     seconds, log = run_liggghts(LIGGGHTS, deck, 1, timeout=300)
     steps = sum(n for *_, n, _atoms in lg.loop_time(log))
     assert seconds > 0 and steps == math.ceil(0.3 / gr.Simulation(s, model).dt - 1e-9)

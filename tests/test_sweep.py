@@ -1,8 +1,8 @@
 """Parameter sweeps on Dask give exactly the serial results."""
 import pytest
 
-from granular.calibrate import sweep
-from granular.sweep import run_sweep
+from granular.tools.calibrate import sweep
+from granular.tools.sweep import run_sweep
 
 
 def _square_plus(job):

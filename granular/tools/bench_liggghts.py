@@ -22,8 +22,8 @@ import warnings
 import numpy as np
 
 from . import liggghts
-from .cycle import Simulation
-from .scenes.collapse import CALIBRATED, default_model, measure_deposit
+from ..cycle import Simulation
+from ..scenes.collapse import CALIBRATED, default_model, measure_deposit
 
 
 def find_liggghts():
@@ -145,7 +145,7 @@ def liggghts_deposit(exe, work, case, scale, seed, sim_time, ranks, model=None):
 
 def full_collapse(exe, args, model, cores, work):
     """Run the whole collapse in both engines; print both deposits."""
-    from .scenes.collapse import run_collapse
+    from ..scenes.collapse import run_collapse
     print(f"\n  full collapse (granular on its default threads, LIGGGHTS on {cores} ranks):")
     rows = []
     for seed in args.seeds:

@@ -13,7 +13,7 @@ shared or per-node directory.
 """
 import os
 
-from .errors import InputError
+from ..errors import InputError
 
 
 def run_sweep(fn, jobs, scheduler=None, workers=None, progress=False):

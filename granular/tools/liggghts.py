@@ -29,12 +29,12 @@ import os
 
 import numpy as np
 
-from . import _vec
-from .contact.linear import stiffness_of
-from .errors import InputError
-from .scene import Scene
-from .timestep import critical_timestep
-from .walls import Wall
+from .. import _vec
+from ..contact.linear import stiffness_of
+from ..errors import InputError
+from ..scene import Scene
+from ..timestep import critical_timestep
+from ..walls import Wall
 
 #: Columns of the dumps the deck writes (LIGGGHTS names).
 DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz",
@@ -230,7 +230,7 @@ def collapse_deck(directory, case=1, scale=1.0, seed=0, model=None, steps=None, 
 
     Returns ``(deck_path, scene, info)`` (``info`` as :func:`column_scene`).
     """
-    from .scenes.collapse import (CALIBRATED, baffle_clear_time, column_scene,
+    from ..scenes.collapse import (CALIBRATED, baffle_clear_time, column_scene,
                                   default_model, time_cap)
     scene, info = column_scene(case, 3, scale, length, height, seed)
     baffle = scene.walls[1]

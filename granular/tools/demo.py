@@ -3,9 +3,9 @@ import time
 
 import numpy as np
 
-from .contact.linear import LinearModel
-from .cycle import Simulation
-from .scenes.pile import lattice_pile
+from ..contact.linear import LinearModel
+from ..cycle import Simulation
+from ..scenes.pile import lattice_pile
 
 
 def pour_demo(dim=2, n=800, seed=0, figure="demo.png", sim_time=1.0, progress=False):
@@ -24,7 +24,7 @@ def pour_demo(dim=2, n=800, seed=0, figure="demo.png", sim_time=1.0, progress=Fa
     if figure:
         from matplotlib.figure import Figure     # no pyplot: leaves the user's backend alone
 
-        from .viz import plot_balls
+        from ..viz import plot_balls
         disp = np.linalg.norm(sim.balls.pos - pos0, axis=1)
         fig = Figure(figsize=(7, 5))
         ax = fig.subplots()

@@ -3,13 +3,13 @@
 Like the source study (§III), the mesoscale parameters are tuned so that the deposit's
 height, length and inclination match the laboratory tests of the four single-baffle
 columns. Each point of the grid runs the four cases, all in parallel on Dask
-(:mod:`granular.sweep`: a LocalCluster, a scheduler address, or serially); its error is
+(:mod:`granular.tools.sweep`: a LocalCluster, a scheduler address, or serially); its error is
 the mean relative difference to the test values over the 12 numbers.
 """
 import itertools
 import json
 
-from .scenes.collapse import TABLE4, default_model, run_collapse
+from ..scenes.collapse import TABLE4, default_model, run_collapse
 from .sweep import run_sweep
 
 
@@ -35,7 +35,7 @@ def sweep(frics, rr_frics, restitutions, dim=2, scale=1.0, seed=0, cases=(1, 2, 
     """Run the grid; returns a list of dicts (parameters, per-case results, error).
 
     ``scheduler``: None (a Dask LocalCluster of ``workers`` processes), ``"serial"``, or
-    a Dask scheduler address (see :func:`granular.sweep.run_sweep`).
+    a Dask scheduler address (see :func:`granular.tools.sweep.run_sweep`).
     """
     points = list(itertools.product(frics, rr_frics, restitutions))
     jobs = [(c, dim, scale, seed, f, r, e) for (f, r, e) in points for c in cases]

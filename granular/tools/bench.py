@@ -17,9 +17,9 @@ import warnings
 import numba
 import numpy as np
 
-from .contact.linear import LinearModel
-from .cycle import Simulation
-from .scenes.pile import lattice_pile
+from ..contact.linear import LinearModel
+from ..cycle import Simulation
+from ..scenes.pile import lattice_pile
 
 _STARTUP = r"""
 import time
@@ -70,7 +70,7 @@ def rate(sim, steps, threads):
 
 def clone(sim, model=None, rotation=None, walls=True, gravity=True):
     """A new Simulation starting from ``sim``'s state, with features switched off."""
-    from .scene import Scene
+    from ..scene import Scene
     scene = Scene(dim=sim.dim, gravity=sim.gravity if gravity else np.zeros(sim.dim),
                   rotation=sim.rotation if rotation is None else rotation,
                   domain=sim.domain)
@@ -89,8 +89,8 @@ def clone(sim, model=None, rotation=None, walls=True, gravity=True):
 def tiled(sim, copies):
     """A new Simulation of ``copies`` side-by-side copies of a settled pile (along x, and
     y in 3D) in one box: the same packing at ``copies**(dim - 1)`` times the size."""
-    from . import walls
-    from .scene import Scene
+    from .. import walls
+    from ..scene import Scene
     b = sim.balls
     box = sim.walls[0].facets.reshape(-1, sim.dim)
     size = box.max(axis=0)

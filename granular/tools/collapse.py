@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 
-from .scenes.collapse import CALIBRATED, CASES, TABLE4, TABLE5, default_model, run_collapse
+from ..scenes.collapse import CALIBRATED, CASES, TABLE4, TABLE5, default_model, run_collapse
 
 #: The main job's defaults (see :data:`granular.scenes.collapse.CALIBRATED`).
 DEFAULT_RR_FRIC = CALIBRATED["rr_fric"]
@@ -51,7 +51,7 @@ def save_figure(sim, result, path):
     column outline, the measured surface profile and the fitted inclination line."""
     from matplotlib.figure import Figure     # no pyplot: leaves the user's backend alone
 
-    from .viz import plot_balls
+    from ..viz import plot_balls
     b = sim.balls
     fig = Figure(figsize=(14, 4.2))
     ax, ax_e = fig.subplots(1, 2, gridspec_kw=dict(width_ratios=[2.6, 1]))

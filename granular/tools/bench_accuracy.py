@@ -17,12 +17,12 @@ import time
 
 import numpy as np
 
-from .contact.linear import LinearModel
-from .cycle import Simulation
-from .errors import StabilityError
-from .scene import Scene
-from .scenes.collapse import CALIBRATED, TABLE1, default_model, run_collapse
-from .timestep import restitution as restitution_of
+from ..contact.linear import LinearModel
+from ..cycle import Simulation
+from ..errors import StabilityError
+from ..scene import Scene
+from ..scenes.collapse import CALIBRATED, TABLE1, default_model, run_collapse
+from ..timestep import restitution as restitution_of
 
 SAFETIES = (0.1, 0.2, 0.3, 0.5, 0.7, 1.0)
 
@@ -68,7 +68,7 @@ def pair_impact(dim, safety, zeta=0.0, r=0.0045, speed=0.5):
 
 def resting_overlap(dim, safety, r=0.0045):
     """A ball settled on a floor (with a dashpot): overlap and its analytic m g / kn."""
-    from .walls import box
+    from ..walls import box
     model = LinearModel(emod=TABLE1["emod"], kratio=1.0, dp_nratio=0.7)
     scene = Scene(dim=dim)
     p = np.full((1, dim), 0.05)
