@@ -4,46 +4,11 @@ import math
 
 import numpy as np
 
-from ..scenes.collapse import CALIBRATED, CASES, TABLE4, TABLE5, default_model, run_collapse
+from ..scenes.collapse import CALIBRATED, default_model, format_table, run_collapse
 
 #: The main job's defaults (see :data:`granular.scenes.collapse.CALIBRATED`).
 DEFAULT_RR_FRIC = CALIBRATED["rr_fric"]
 DEFAULT_RESTITUTION = CALIBRATED["restitution"]
-
-
-def comparison_rows(result):
-    """(quantity, ours, PFC simulation, test) rows for the case of ``result``."""
-    case = result["case"]
-    custom = result.get("paper_particles") is None
-    paper_count = None if custom or result["dim"] != 3 else CASES[case][0]
-    rows = [("particles", result["particles"], paper_count, None)]
-    ours = (result["height_mm"], result["length_mm"], result["angle_deg"])
-    names = ("height after deposition [mm]", "length after deposition [mm]",
-             "inclination [deg]")
-    if case in TABLE4 and not custom:
-        for name, o, s, t in zip(names, ours, TABLE4[case]["sim"], TABLE4[case]["test"]):
-            rows.append((name, o, s, t))
-    else:
-        for name, o in zip(names, ours):
-            rows.append((name, o, None, None))
-    if "baffle2_height_mm" in result:
-        pfc = TABLE5.get(case, (None, None)) if not custom else (None, None)
-        rows.append(("height at baffle 2 [mm]", result["baffle2_height_mm"], pfc[0], None))
-        rows.append(("inclination at baffle 2 [deg]", result["baffle2_angle_deg"], pfc[1], None))
-    return rows
-
-
-def format_table(result):
-    lines = [f"{'':32s}{'granular':>9s}   {'PFC (paper)':>11s}   {'test (lab)':>10s}"
-             f"   {'ours - PFC':>10s}   {'ours - test':>11s}"]
-    for name, ours, pfc, test in comparison_rows(result):
-        d_pfc = "" if pfc is None or ours is None else f"{ours - pfc:+.1f}"
-        d_test = "" if test is None or ours is None else f"{ours - test:+.1f}"
-        o = f"{ours:9.1f}" if isinstance(ours, float) else f"{ours:9d}"
-        p = "-" if pfc is None else (f"{pfc:.1f}" if isinstance(pfc, float) else f"{pfc}")
-        t = "-" if test is None else f"{test:.1f}"
-        lines.append(f"{name:32s}{o}   {p:>11s}   {t:>10s}   {d_pfc:>10s}   {d_test:>11s}")
-    return "\n".join(lines)
 
 
 def save_figure(sim, result, path):
