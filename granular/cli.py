@@ -3,41 +3,81 @@
 import argparse
 import sys
 
+# The top layer: it parses the options and calls the tools (granular.tools), which take
+# plain arguments and return results, prints the text they give back, and draws the
+# figures (granular.viz). Each tool is imported when its command runs, so that one
+# command never needs another's dependencies.
+
 
 def _demo(args):
-    from .tools.demo import format_ledger, pour_demo
-    sim, rep = pour_demo(dim=args.dim, n=args.n, seed=args.seed, figure=args.plot,
-                         sim_time=args.time, progress=not args.quiet)
-    print(f"granular demo: {rep['particles']} {'discs' if args.dim == 2 else 'spheres'} "
-          f"poured into a box ({args.dim}D)")
-    print(f"  steps {rep['steps']}, dt {rep['dt_s']:.3e} s, simulated {rep['sim_time_s']:.3f} s,"
-          f" wall {rep['wall_s']:.1f} s ({rep['particle_steps_per_s']:.3g} particle-steps/s)")
-    print("energy ledger:")
-    print(format_ledger(rep["energy"]))
+    from .tools.demo import demo_summary, pour_demo
+    sim, report = pour_demo(dim=args.dim, n=args.n, seed=args.seed, sim_time=args.time,
+                            progress=not args.quiet)
+    print(demo_summary(report))
     if args.plot:
+        from .viz import pour_figure
+        pour_figure(sim, report, args.plot)
         print(f"figure saved to {args.plot}")
     return 0
 
 
 def _collapse(args):
-    from .tools.collapse import main as collapse_main
-    return collapse_main(args)
+    from .tools.collapse import collapse_summary, run_collapse_job
+    sim, result = run_collapse_job(
+        case=args.case, dim=args.dim, scale=args.scale, length_mm=args.length_mm,
+        height_mm=args.height_mm, seed=args.seed, rr_fric=args.rr_fric,
+        restitution=args.restitution, fric=args.fric, local_damping=args.local_damping,
+        baffle_speed=args.baffle_speed, max_time=args.max_time, threads=args.threads,
+        json_path=args.json, progress=not args.quiet)
+    print(collapse_summary(result))
+    if args.plot:
+        from .viz import collapse_figure
+        collapse_figure(sim, result, args.plot)
+        print(f"figure saved to {args.plot}")
+    if args.json:
+        print(f"results written to {args.json}")
+    return 0
 
 
 def _calibrate(args):
-    from .tools.calibrate import main as calibrate_main
-    return calibrate_main(args)
+    from .tools.calibrate import calibration_summary, run_calibration
+    points = run_calibration(frics=args.fric, rr_frics=args.rr_fric,
+                             restitutions=args.restitution, dim=args.dim, scale=args.scale,
+                             seed=args.seed, workers=args.workers, scheduler=args.scheduler,
+                             json_path=args.json)
+    print(calibration_summary(points, dim=args.dim, scale=args.scale))
+    return 0
 
 
 def _bench(args):
     if args.vs_liggghts:
-        from .tools.bench_liggghts import main as vs_main
-        return vs_main(args)
+        from .tools.bench_liggghts import NOT_FOUND, find_liggghts, run_vs_liggghts
+        exe = find_liggghts()
+        if exe is None:
+            print(f"granular bench --vs-liggghts: {NOT_FOUND}")
+            return 2
+        run_vs_liggghts(case=args.case, scale=args.scale, seed=args.seed, steps=args.steps,
+                        repeats=args.repeats, cores=args.threads, full=args.full,
+                        seeds=args.seeds, exe=exe, echo=print)
+        return 0
     if args.accuracy:
-        from .tools.bench_accuracy import main as accuracy_main
-        return accuracy_main(args)
-    from .tools.bench import main as bench_main
-    return bench_main(args)
+        from .tools.bench_accuracy import run_accuracy
+        out = run_accuracy(dims=args.dims, echo=print)
+        if args.plot:
+            from .viz import fronts_figure
+            fronts_figure(out["collapse"], args.plot)
+            print(f"\nfronts plotted to {args.plot}")
+        return 0
+    if args.scaling:
+        from .tools.bench import scaling
+        scaling(dims=args.dims, steps=args.steps, repeats=args.repeats,
+                threads=args.threads[0], echo=print)
+        return 0
+    from .tools.bench import run_bench
+    run_bench(n=args.n, steps=args.steps, repeats=args.repeats, dims=args.dims,
+              threads=args.threads, compile_times=not args.skip_compile,
+              features=not args.skip_features, echo=print)
+    return 0
 
 
 def _export(args):
@@ -54,8 +94,14 @@ def _export(args):
     return 0
 
 
-def _ints(text):
+def int_list(text):
+    """``"1,2"`` -> ``[1, 2]``."""
     return [int(x) for x in str(text).split(",")]
+
+
+def float_list(text):
+    """``"0.1,0.2"`` -> ``[0.1, 0.2]``."""
+    return [float(x) for x in str(text).split(",")]
 
 
 def main(argv=None):
@@ -99,9 +145,9 @@ def main(argv=None):
     k.add_argument("--dim", type=int, default=2, choices=(2, 3))
     k.add_argument("--scale", type=float, default=1.0)
     k.add_argument("--seed", type=int, default=0)
-    k.add_argument("--fric", default="0.35", help="comma-separated values")
-    k.add_argument("--rr-fric", default="0.1,0.2,0.3,0.5")
-    k.add_argument("--restitution", default="0.2,0.4")
+    k.add_argument("--fric", type=float_list, default="0.35", help="comma-separated values")
+    k.add_argument("--rr-fric", type=float_list, default="0.1,0.2,0.3,0.5")
+    k.add_argument("--restitution", type=float_list, default="0.2,0.4")
     k.add_argument("--workers", type=int, default=None,
                    help="worker processes of the local Dask cluster (default: one per core)")
     k.add_argument("--scheduler", default=None,
@@ -113,8 +159,8 @@ def main(argv=None):
     b.add_argument("--n", type=int, default=10000, help="balls per pile")
     b.add_argument("--steps", type=int, default=300, help="steps per timed run")
     b.add_argument("--repeats", type=int, default=3)
-    b.add_argument("--dims", default="2,3")
-    b.add_argument("--threads", default="1,2")
+    b.add_argument("--dims", type=int_list, default="2,3")
+    b.add_argument("--threads", type=int_list, default="1,2")
     b.add_argument("--skip-compile", action="store_true", help="skip the cold-compile timing")
     b.add_argument("--skip-features", action="store_true", help="skip the specialisation table")
     b.add_argument("--vs-liggghts", action="store_true",
@@ -129,7 +175,7 @@ def main(argv=None):
     b.add_argument("--seed", type=int, default=0)
     b.add_argument("--full", action="store_true",
                    help="--vs-liggghts: also run the whole collapse in both and compare")
-    b.add_argument("--seeds", type=_ints, default=[0, 1],
+    b.add_argument("--seeds", type=int_list, default=[0, 1],
                    help="--vs-liggghts --full: packing seeds (their scatter)")
     b.add_argument("--plot", default="accuracy_fronts.png",
                    help="--accuracy: figure of the deposit fronts ('' for none)")

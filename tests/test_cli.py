@@ -38,3 +38,37 @@ def test_bench_vs_liggghts_says_when_liggghts_is_missing(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "granular.cli", "bench", "--vs-liggghts"],
                           capture_output=True, text=True, env=env)
     assert proc.returncode == 2 and "LIGGGHTS not found" in proc.stdout
+
+
+def test_collapse_prints_the_comparison_and_writes_what_it_is_asked(tmp_path):
+    fig, rec = tmp_path / "c.png", tmp_path / "c.json"
+    out = subprocess.run([sys.executable, "-m", "granular.cli", "collapse", "--scale", "3",
+                          "--max-time", "0.1", "--plot", str(fig), "--json", str(rec),
+                          "--quiet"], check=True, capture_output=True, text=True).stdout
+    assert out.startswith("granular collapse: case 1, 2D,")
+    assert "height after deposition [mm]" in out and "rr_fric=0.5" in out
+    assert f"figure saved to {fig}" in out and f"results written to {rec}" in out
+    assert fig.stat().st_size > 10_000
+    import json
+    record = json.loads(rec.read_text())
+    assert record["case"] == 1 and record["end"] == "time cap" and record["scale"] == 3.0
+
+
+def test_collapse_job_as_a_library_function_writes_nothing_unasked(tmp_path, monkeypatch):
+    from granular.tools.collapse import collapse_summary, run_collapse_job
+    monkeypatch.chdir(tmp_path)
+    sim, result = run_collapse_job(scale=3.0, max_time=0.05, fric=0.5)
+    assert "fric=0.5" in result["model"] and sim.time >= 0.05 - 1e-9
+    assert collapse_summary(result).splitlines()[0].startswith("granular collapse: case 1")
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_bad_option_is_answered_in_one_line_with_status_2():
+    proc = subprocess.run([sys.executable, "-m", "granular.cli", "collapse", "--no-such"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and proc.stdout == ""
+    errors = [line for line in proc.stderr.splitlines() if "error:" in line]
+    assert errors == ["granular: error: unrecognized arguments: --no-such"]
+    proc = subprocess.run([sys.executable, "-m", "granular.cli", "bench", "--dims", "two"],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2 and "argument --dims: invalid" in proc.stderr

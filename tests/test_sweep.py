@@ -1,7 +1,7 @@
 """Parameter sweeps on Dask give exactly the serial results."""
 import pytest
 
-from granular.tools.calibrate import sweep
+from granular.tools.calibrate import calibration_summary, run_calibration
 from granular.tools.sweep import run_sweep
 
 
@@ -21,13 +21,16 @@ def test_calibration_on_a_local_cluster_equals_the_serial_run():
     """Two grid points of a small 2D case-1 collapse: every figure is bit-identical."""
     kw = dict(frics=[0.35], rr_frics=[0.2, 0.5], restitutions=[0.4], dim=2, scale=3.0,
               cases=(1,))
-    serial = sweep(scheduler="serial", **kw)
-    parallel = sweep(workers=2, **kw)
+    serial = run_calibration(scheduler="serial", **kw)
+    parallel = run_calibration(workers=2, **kw)
     strip = [[(p["fric"], p["rr_fric"], p["restitution"], p["error"],
                {c: {k: v for k, v in r.items() if k != "wall_s"} for c, r in p["cases"].items()})
               for p in points] for points in (serial, parallel)]
     assert strip[0] == strip[1]
     assert serial[0]["cases"][1]["length_mm"] != serial[1]["cases"][1]["length_mm"]
+    text = calibration_summary(serial, dim=2, scale=3.0)
+    assert text.startswith("granular calibrate: 2 points x cases 1, 2D, scale 3.0")
+    assert text.splitlines()[-1].startswith(f"best: fric 0.35, rr_fric {serial[0]['rr_fric']}")
 
 
 @pytest.mark.parametrize("bad", [0, -1])

@@ -5,7 +5,8 @@ laws) advances balls; ``granular.scenes`` builds the source study's scenes and
 ``granular.measure`` turns a state into numbers; the tools run those scenes for a purpose
 and report what they find. Each tool is a library function with plain keyword arguments;
 the ``granular`` command (``granular.cli``) only parses its options and calls them.
-Nothing below this layer imports from it.
+Nothing below this layer imports from it, and nothing here imports the figures
+(``granular.viz``) or the command line, which sit above it (tests/test_layers.py).
 
 * ``collapse``: ``granular collapse``, a case of the source study beside the paper's PFC
   and laboratory values (Tables 4-5);

@@ -112,12 +112,23 @@ def tiled(sim, copies):
 SCALING_COPIES = {2: (1, 3, 10, 30, 100), 3: (1, 2, 3, 5, 10)}
 
 
-def scaling(dims, steps, repeats, threads):
-    """Nanoseconds per particle-step from 1e3 to 1e5 balls (tiled settled piles)."""
+def _silent(*_args, **_kw):
+    pass
+
+
+def scaling(dims=(2, 3), steps=300, repeats=3, threads=1, echo=None):
+    """Nanoseconds per particle-step from 1e3 to 1e5 balls (tiled settled piles)
+    (``granular bench --scaling``).
+
+    Returns ``{dim: [(balls, median ns, [ns of each run]), ...]}``; ``echo`` (e.g.
+    ``print``) is given each line of the report as it is measured.
+    """
+    echo = echo or _silent
+    out = {}
     for dim in dims:
         base = settled(dim, 1000)
-        print(f"\n{dim}D cost per particle-step against size ({threads} thread(s), tiles of "
-              f"a settled 1,000-ball pile, {steps} steps, median of {repeats}):")
+        echo(f"\n{dim}D cost per particle-step against size ({threads} thread(s), tiles of "
+             f"a settled 1,000-ball pile, {steps} steps, median of {repeats}):")
         rows = []
         for c in SCALING_COPIES[dim]:
             sim = tiled(base, c)
@@ -125,44 +136,72 @@ def scaling(dims, steps, repeats, threads):
             rows.append((len(sim.balls), statistics.median(ns), ns))
         mid = statistics.median([r[1] for r in rows])
         for n, med, ns in rows:
-            print(f"  {n:7d} balls: {med:6.1f} ns/particle-step (x{med / mid:.2f} of the "
-                  f"median; runs {', '.join(f'{x:.0f}' for x in ns)})")
+            echo(f"  {n:7d} balls: {med:6.1f} ns/particle-step (x{med / mid:.2f} of the "
+                 f"median; runs {', '.join(f'{x:.0f}' for x in ns)})")
+        out[dim] = rows
+    return out
 
 
-def main(args):
-    if getattr(args, "scaling", False):
-        scaling([int(d) for d in str(args.dims).split(",")], args.steps, args.repeats,
-                int(str(args.threads).split(",")[0]))
-        return 0
-    dims = [int(d) for d in str(args.dims).split(",")]
-    threads = [int(t) for t in str(args.threads).split(",")]
+def run_bench(n=10000, steps=300, repeats=3, dims=(2, 3), threads=(1, 2),
+              compile_times=True, features=True, echo=None):
+    """Particle-steps per second on settled piles, start times, memory and the gain of
+    switching features off (``granular bench``).
+
+    Parameters
+    ----------
+    n : int
+        Balls per pile.
+    steps : int
+        Steps per timed run.
+    repeats : int
+        Timed runs per figure (their median is reported).
+    dims : sequence of {2, 3}
+    threads : sequence of int
+        Thread counts, alternated within each repeat (those above numba's count are
+        dropped); the first is the reference of the speed-ups.
+    compile_times : bool
+        Time the start in fresh processes: cold (empty numba cache) and cached.
+    features : bool
+        Time the same pile with rotation, friction, gravity or walls switched off.
+    echo : callable, optional
+        Given each line of the report as it is measured (e.g. ``print``).
+
+    Returns
+    -------
+    dict
+        ``startup`` (as :func:`startup_times`, when timed) and, per dimension, ``balls``,
+        ``pairs``, ``rates`` (threads -> particle-steps/s of each run),
+        ``bytes_per_ball``, ``peak_bytes_per_ball`` and ``features`` (name -> rates).
+    """
+    echo = echo or _silent
     threads = [t for t in threads if t <= numba.config.NUMBA_NUM_THREADS]
-    print(f"granular bench: numba {numba.__version__}, numpy {np.__version__}, "
-          f"{numba.config.NUMBA_NUM_THREADS} threads available, layer "
-          f"{numba.config.THREADING_LAYER}")
-    if not args.skip_compile:
-        st = startup_times()
+    echo(f"granular bench: numba {numba.__version__}, numpy {np.__version__}, "
+         f"{numba.config.NUMBA_NUM_THREADS} threads available, layer "
+         f"{numba.config.THREADING_LAYER}")
+    out = {}
+    if compile_times:
+        st = out["startup"] = startup_times()
         for label in ("cold", "cached"):
             imp, t2, t3 = st[label]
-            print(f"  start ({label:6s}): import {imp:5.2f} s, first 2D run {t2:6.2f} s, "
-                  f"first 3D run {t3:6.2f} s")
+            echo(f"  start ({label:6s}): import {imp:5.2f} s, first 2D run {t2:6.2f} s, "
+                 f"first 3D run {t3:6.2f} s")
     for dim in dims:
         t = time.perf_counter()
-        sim = settled(dim, args.n)
+        sim = settled(dim, n)
         settle_s = time.perf_counter() - t
         n_pairs = sim._pairs[1].shape[0]
-        print(f"\n{dim}D settled pile: {len(sim.balls)} balls, {n_pairs} candidate pairs, "
-              f"dt {sim.dt:.3g} s, settled in {settle_s:.1f} s ({sim.steps} steps)")
+        echo(f"\n{dim}D settled pile: {len(sim.balls)} balls, {n_pairs} candidate pairs, "
+             f"dt {sim.dt:.3g} s, settled in {settle_s:.1f} s ({sim.steps} steps)")
         rates = {t: [] for t in threads}
-        for _ in range(args.repeats):
+        for _ in range(repeats):
             for th in threads:
-                rates[th].append(rate(sim, args.steps, th))
+                rates[th].append(rate(sim, steps, th))
         base = statistics.median(rates[threads[0]])
         for th in threads:
             med = statistics.median(rates[th])
-            print(f"  threads {th}: median {med:.3g} particle-steps/s "
-                  f"(runs {', '.join(f'{r:.3g}' for r in rates[th])}); "
-                  f"x{med / base:.2f} vs {threads[0]} thread(s)")
+            echo(f"  threads {th}: median {med:.3g} particle-steps/s "
+                 f"(runs {', '.join(f'{r:.3g}' for r in rates[th])}); "
+                 f"x{med / base:.2f} vs {threads[0]} thread(s)")
         tracemalloc.start()
         sim.run(steps=20)
         sim._build_neighbours()
@@ -174,9 +213,12 @@ def main(args):
         arrays = state + sum(a.nbytes for a in (sim._pair_force, sim._shear, sim._roll,
                                                 sim._torque_j, sim._own_force,
                                                 sim._own_torque, *sim._pairs))
-        print(f"  memory: {arrays / len(sim.balls):.0f} bytes/ball in state and pair arrays, "
-              f"peak {peak / len(sim.balls):.0f} bytes/ball allocated during a rebuild")
-        if not args.skip_features:
+        echo(f"  memory: {arrays / len(sim.balls):.0f} bytes/ball in state and pair arrays, "
+             f"peak {peak / len(sim.balls):.0f} bytes/ball allocated during a rebuild")
+        out[dim] = dict(balls=len(sim.balls), pairs=n_pairs, rates=rates,
+                        bytes_per_ball=arrays / len(sim.balls),
+                        peak_bytes_per_ball=peak / len(sim.balls))
+        if features:
             th = max(threads)
             variants = [
                 ("full (friction, rotation, walls)", clone(sim)),
@@ -187,12 +229,13 @@ def main(args):
                 ("no gravity, no walls (no facet search)", clone(sim, walls=False, gravity=False)),
             ]
             med = {}
-            for _ in range(args.repeats):
+            for _ in range(repeats):
                 for name, v in variants:
-                    med.setdefault(name, []).append(rate(v, args.steps, th))
+                    med.setdefault(name, []).append(rate(v, steps, th))
             full = statistics.median(med[variants[0][0]])
-            print(f"  only what the scene needs ({th} threads, same pile):")
+            echo(f"  only what the scene needs ({th} threads, same pile):")
             for name, _ in variants:
                 m = statistics.median(med[name])
-                print(f"    {name:40s} {m:.3g} particle-steps/s  x{m / full:.2f}")
-    return 0
+                echo(f"    {name:40s} {m:.3g} particle-steps/s  x{m / full:.2f}")
+            out[dim]["features"] = med
+    return out

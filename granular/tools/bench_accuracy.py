@@ -141,6 +141,10 @@ def noise_floor(point, ref):
 
 def collapse_sweeps(safeties=(0.25, 0.5, 0.75, 1.0), skins=(0.05, 0.1, 0.2, 0.4),
                     restitutions=(0.1, 0.2, 0.4, 0.6)):
+    """The 2D case-1 collapse (:func:`collapse_point`) at a converged reference (safety
+    0.1) and along three sweeps: timestep ``safeties``, Verlet ``skins`` [x R_min] and
+    normal ``restitutions``. Returns ``dict(reference=point, dt=[(safety, point)], skin=
+    [...], damping=[...])``; a point that went unstable is ``dict(unstable=message)``."""
     out = dict(reference=collapse_point(safety=0.1), dt=[], skin=[], damping=[])
     for s in safeties:
         try:
@@ -156,57 +160,42 @@ def collapse_sweeps(safeties=(0.25, 0.5, 0.75, 1.0), skins=(0.05, 0.1, 0.2, 0.4)
     return out
 
 
-def plot_fronts(out, path):
-    """The deposit profiles of the timestep sweep over the reference's (the front)."""
-    from matplotlib.figure import Figure
-    fig = Figure(figsize=(8, 3.6))
-    ax = fig.subplots()
-    x, h = out["reference"]["profile"]
-    ax.plot(1e3 * x, 1e3 * h, "k-", lw=2.5, label="reference (safety 0.1)")
-    for s, p in out["dt"]:
-        if "profile" in p:
-            x, h = p["profile"]
-            ax.plot(1e3 * x, 1e3 * h, lw=1.2, label=f"safety {s:g} (dt {p['dt']:.2g} s)")
-    ax.set_xlim(0, 700)
-    ax.set_xlabel("x [mm]")
-    ax.set_ylabel("surface height [mm]")
-    ax.set_title("2D case 1 deposit against the timestep")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+def run_accuracy(dims=(2, 3), echo=None):
+    """Both sweeps of ``granular bench --accuracy``: (a) :func:`impacts` in ``dims``, (b)
+    :func:`collapse_sweeps` of the 2D case-1 collapse.
 
-
-def main(args):
-    dims = [int(d) for d in str(args.dims).split(",")]
-    print("granular bench --accuracy\n\n(a) analytic impacts: relative errors at dt = safety x "
-          "critical estimate (restitution target e = 0.2)")
-    print(f"  {'dim':>3s} {'safety':>6s} {'steps/t_c':>9s} {'duration':>9s} {'energy':>9s} "
-          f"{'restit.':>9s} {'overlap':>9s} {'wall s':>7s}")
-    for r in impacts(dims):
+    Returns ``dict(impacts=rows, collapse=sweeps)``; ``echo`` (e.g. ``print``) is given
+    each line of the report as it is measured. The figure of the fronts is
+    :func:`granular.viz.fronts_figure` of ``sweeps``.
+    """
+    echo = echo or (lambda *_: None)
+    echo("granular bench --accuracy\n\n(a) analytic impacts: relative errors at dt = safety x "
+         "critical estimate (restitution target e = 0.2)")
+    echo(f"  {'dim':>3s} {'safety':>6s} {'steps/t_c':>9s} {'duration':>9s} {'energy':>9s} "
+         f"{'restit.':>9s} {'overlap':>9s} {'wall s':>7s}")
+    rows = impacts(dims)
+    for r in rows:
         if "unstable" in r:
-            print(f"  {r['dim']:3d} {r['safety']:6.2f}  unstable: {r['unstable']}")
+            echo(f"  {r['dim']:3d} {r['safety']:6.2f}  unstable: {r['unstable']}")
             continue
-        print(f"  {r['dim']:3d} {r['safety']:6.2f} {r['steps_per_contact']:9.1f} "
-              f"{r['duration']:+9.2e} {r['energy']:+9.2e} {r['restitution']:+9.2e} "
-              f"{r['overlap']:+9.2e} {r['wall_s']:7.2f}")
+        echo(f"  {r['dim']:3d} {r['safety']:6.2f} {r['steps_per_contact']:9.1f} "
+             f"{r['duration']:+9.2e} {r['energy']:+9.2e} {r['restitution']:+9.2e} "
+             f"{r['overlap']:+9.2e} {r['wall_s']:7.2f}")
     out = collapse_sweeps()
     ref = out["reference"]
-    print(f"\n(b) 2D case-1 collapse, means over packing seeds 0-2; error = mean |d| / ref "
-          f"over H, L, angle; noise = the same for the seed means' standard errors.\n"
-          f"  reference (safety 0.1): {ref['height']:.1f} mm / {ref['length']:.1f} mm / "
-          f"{ref['angle']:.1f} deg, {ref['wall_s']:.1f} s a run")
+    echo(f"\n(b) 2D case-1 collapse, means over packing seeds 0-2; error = mean |d| / ref "
+         f"over H, L, angle; noise = the same for the seed means' standard errors.\n"
+         f"  reference (safety 0.1): {ref['height']:.1f} mm / {ref['length']:.1f} mm / "
+         f"{ref['angle']:.1f} deg, {ref['wall_s']:.1f} s a run")
     for label, key in (("safety", "dt"), ("skin / R_min", "skin"),
                        ("restitution", "damping")):
-        print(f"  {label:>12s}  {'H mm':>6s} {'L mm':>6s} {'angle':>6s} {'error':>6s} "
-              f"{'noise':>6s} {'steps':>6s} {'wall s':>6s} {'residual':>8s}")
+        echo(f"  {label:>12s}  {'H mm':>6s} {'L mm':>6s} {'angle':>6s} {'error':>6s} "
+             f"{'noise':>6s} {'steps':>6s} {'wall s':>6s} {'residual':>8s}")
         for v, p in out[key]:
             if "unstable" in p:
-                print(f"  {v:>12g}  unstable: {p['unstable']}")
+                echo(f"  {v:>12g}  unstable: {p['unstable']}")
                 continue
-            print(f"  {v:>12g}  {p['height']:6.1f} {p['length']:6.1f} {p['angle']:6.1f} "
-                  f"{deposit_error(p, ref):6.3f} {noise_floor(p, ref):6.3f} {p['steps']:6d} "
-                  f"{p['wall_s']:6.1f} {p['residual']:8.1e}")
-    if args.plot:
-        plot_fronts(out, args.plot)
-        print(f"\nfronts plotted to {args.plot}")
-    return 0
+            echo(f"  {v:>12g}  {p['height']:6.1f} {p['length']:6.1f} {p['angle']:6.1f} "
+                 f"{deposit_error(p, ref):6.3f} {noise_floor(p, ref):6.3f} {p['steps']:6d} "
+                 f"{p['wall_s']:6.1f} {p['residual']:8.1e}")
+    return dict(impacts=rows, collapse=out)

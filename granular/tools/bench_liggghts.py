@@ -81,47 +81,89 @@ def our_rate(scene, model, steps, threads):
     return len(sim.balls) * steps / (time.perf_counter() - t), sim
 
 
-def main(args):
-    exe = find_liggghts()
+#: What ``granular bench --vs-liggghts`` says when there is no LIGGGHTS to run.
+NOT_FOUND = ("LIGGGHTS not found. Install it (Debian: apt-get install liggghts openmpi-bin) "
+             "or set GRANULAR_LIGGGHTS to its executable.")
+
+
+def run_vs_liggghts(case=1, scale=1.0, seed=0, steps=300, repeats=3, cores=(1, 2),
+                    full=False, seeds=(0, 1), exe=None, echo=None):
+    """The same settled 3D column in granular and in LIGGGHTS (``granular bench
+    --vs-liggghts``): particle-steps per second at each core count.
+
+    Parameters
+    ----------
+    case : int
+        The column, 1-6.
+    scale : float
+        Factor on every ball radius.
+    seed : int
+        Seed of the column's packing.
+    steps : int
+        Steps per timed run, after baffle 1 is withdrawn.
+    repeats : int
+        Timed runs per engine and core count (their median is reported).
+    cores : sequence of int
+        numba threads for granular, MPI ranks for LIGGGHTS.
+    full : bool
+        Also run the whole collapse in both engines and compare the deposits
+        (:func:`full_collapse`), for each packing seed of ``seeds``.
+    exe : str, optional
+        The LIGGGHTS executable (default: :func:`find_liggghts`).
+    echo : callable, optional
+        Given each line of the report as it is measured (e.g. ``print``).
+
+    Returns
+    -------
+    dict
+        ``balls``, ``ours`` and ``theirs`` (cores -> particle-steps/s of each run) and,
+        with ``full``, ``deposits`` (as :func:`full_collapse`).
+
+    Raises
+    ------
+    FileNotFoundError
+        No LIGGGHTS executable (:data:`NOT_FOUND`).
+    """
+    echo = echo or (lambda *_: None)
+    exe = exe or find_liggghts()
     if exe is None:
-        print("granular bench --vs-liggghts: LIGGGHTS not found. Install it (Debian: "
-              "apt-get install liggghts openmpi-bin) or set GRANULAR_LIGGGHTS to its "
-              "executable.")
-        return 2
-    cores = [int(c) for c in str(args.threads).split(",")]
+        raise FileNotFoundError(NOT_FOUND)
+    cores = list(cores)
     model = default_model(**CALIBRATED)
     work = tempfile.mkdtemp(prefix="granular-vs-liggghts-")
     t = time.perf_counter()
     decks = {}
     for p in cores:
         decks[p], scene, info = liggghts.collapse_deck(
-            os.path.join(work, f"np{p}"), case=args.case, scale=args.scale, seed=args.seed,
-            model=model, steps=args.steps, processors=f"1 {p} 1")
-    print(f"granular bench --vs-liggghts: case {args.case} column, {len(scene.balls)} "
-          f"spheres (seed {args.seed}, radii x{args.scale:g}), {args.steps} steps after "
-          f"baffle 1 is withdrawn; column ready in {time.perf_counter() - t:.0f} s")
+            os.path.join(work, f"np{p}"), case=case, scale=scale, seed=seed,
+            model=model, steps=steps, processors=f"1 {p} 1")
+    echo(f"granular bench --vs-liggghts: case {case} column, {len(scene.balls)} "
+         f"spheres (seed {seed}, radii x{scale:g}), {steps} steps after "
+         f"baffle 1 is withdrawn; column ready in {time.perf_counter() - t:.0f} s")
     sim = _our_simulation(scene, model, max(cores))
     sim.run(steps=3)                                 # compile (or load the cache)
-    print(f"  dt {sim.dt:.3g} s, skin {sim.skin * 1e3:.2f} mm, model {model!r}")
-    print(f"  LIGGGHTS: {exe} ({deck_note(decks[cores[0]])})")
+    echo(f"  dt {sim.dt:.3g} s, skin {sim.skin * 1e3:.2f} mm, model {model!r}")
+    echo(f"  LIGGGHTS: {exe} ({deck_note(decks[cores[0]])})")
     ours = {p: [] for p in cores}
     theirs = {p: [] for p in cores}
-    for _ in range(args.repeats):
+    for _ in range(repeats):
         for p in cores:
-            ours[p].append(our_rate(scene, model, args.steps, p)[0])
+            ours[p].append(our_rate(scene, model, steps, p)[0])
             seconds, _ = run_liggghts(exe, decks[p], p)
-            theirs[p].append(len(scene.balls) * args.steps / seconds)
-    print(f"\n  {'cores':>5s}  {'granular p-steps/s':>19s}  {'LIGGGHTS p-steps/s':>19s}  "
-          f"{'ratio':>6s}   runs (granular | LIGGGHTS)")
+            theirs[p].append(len(scene.balls) * steps / seconds)
+    echo(f"\n  {'cores':>5s}  {'granular p-steps/s':>19s}  {'LIGGGHTS p-steps/s':>19s}  "
+         f"{'ratio':>6s}   runs (granular | LIGGGHTS)")
     for p in cores:
         a, b = statistics.median(ours[p]), statistics.median(theirs[p])
-        print(f"  {p:5d}  {a:19.3g}  {b:19.3g}  {a / b:6.2f}   "
-              f"{', '.join(f'{x:.3g}' for x in ours[p])} | "
-              f"{', '.join(f'{x:.3g}' for x in theirs[p])}")
-    if args.full:
-        full_collapse(exe, args, model, max(cores), work)
+        echo(f"  {p:5d}  {a:19.3g}  {b:19.3g}  {a / b:6.2f}   "
+             f"{', '.join(f'{x:.3g}' for x in ours[p])} | "
+             f"{', '.join(f'{x:.3g}' for x in theirs[p])}")
+    out = dict(balls=len(scene.balls), ours=ours, theirs=theirs)
+    if full:
+        out["deposits"] = full_collapse(exe, case, scale, seeds, model, max(cores), work,
+                                        echo=echo)
     shutil.rmtree(work, ignore_errors=True)
-    return 0
+    return out
 
 
 def deck_note(deck):
@@ -143,29 +185,35 @@ def liggghts_deposit(exe, work, case, scale, seed, sim_time, ranks, model=None):
     return measure_deposit(liggghts.scene_from_frame(frame), info), len(frame), loop, wall
 
 
-def full_collapse(exe, args, model, cores, work):
-    """Run the whole collapse in both engines; print both deposits."""
+def full_collapse(exe, case, scale, seeds, model, cores, work, echo=None):
+    """Run the whole collapse of ``case`` in both engines, once per packing seed; returns
+    ``[(seed, ours, theirs, LIGGGHTS wall seconds, LIGGGHTS balls)]`` (``ours`` as
+    :func:`granular.scenes.collapse.run_collapse`'s result, ``theirs`` as
+    :func:`granular.scenes.collapse.measure_deposit`'s). ``echo`` is given the report's
+    lines."""
     from ..scenes.collapse import run_collapse
-    print(f"\n  full collapse (granular on its default threads, LIGGGHTS on {cores} ranks):")
+    echo = echo or (lambda *_: None)
+    echo(f"\n  full collapse (granular on its default threads, LIGGGHTS on {cores} ranks):")
     rows = []
-    for seed in args.seeds:
-        _, ours = run_collapse(case=args.case, dim=3, scale=args.scale, seed=seed, model=model)
+    for seed in seeds:
+        _, ours = run_collapse(case=case, dim=3, scale=scale, seed=seed, model=model)
         theirs, n, _, wall = liggghts_deposit(exe, os.path.join(work, f"full{seed}"),
-                                              args.case, args.scale, seed,
+                                              case, scale, seed,
                                               ours["sim_time_s"], cores, model)
         rows.append((seed, ours, theirs, wall, n))
-    print(f"  {'seed':>4s} {'engine':>9s} {'balls':>6s} {'H mm':>6s} {'L mm':>6s} "
-          f"{'angle':>6s} {'sim s':>6s} {'wall s':>7s}")
+    echo(f"  {'seed':>4s} {'engine':>9s} {'balls':>6s} {'H mm':>6s} {'L mm':>6s} "
+         f"{'angle':>6s} {'sim s':>6s} {'wall s':>7s}")
     for seed, ours, theirs, wall, n in rows:
-        print(f"  {seed:4d} {'granular':>9s} {ours['particles']:6d} {ours['height_mm']:6.0f} "
-              f"{ours['length_mm']:6.0f} {ours['angle_deg']:6.1f} {ours['sim_time_s']:6.2f} "
-              f"{ours['wall_s']:7.0f}")
-        print(f"  {seed:4d} {'LIGGGHTS':>9s} {n:6d} {theirs['height_mm']:6.0f} "
-              f"{theirs['length_mm']:6.0f} {theirs['angle_deg']:6.1f} {ours['sim_time_s']:6.2f} "
-              f"{wall:7.0f}")
+        echo(f"  {seed:4d} {'granular':>9s} {ours['particles']:6d} {ours['height_mm']:6.0f} "
+             f"{ours['length_mm']:6.0f} {ours['angle_deg']:6.1f} {ours['sim_time_s']:6.2f} "
+             f"{ours['wall_s']:7.0f}")
+        echo(f"  {seed:4d} {'LIGGGHTS':>9s} {n:6d} {theirs['height_mm']:6.0f} "
+             f"{theirs['length_mm']:6.0f} {theirs['angle_deg']:6.1f} {ours['sim_time_s']:6.2f} "
+             f"{wall:7.0f}")
     if len(rows) > 1:
         for key in ("height_mm", "length_mm", "angle_deg"):
             o = np.array([r[1][key] for r in rows])
             g = np.array([r[2][key] for r in rows])
-            print(f"  {key}: granular {o.mean():.1f} ± {o.std():.1f}, LIGGGHTS "
-                  f"{g.mean():.1f} ± {g.std():.1f} (mean ± scatter over seeds)")
+            echo(f"  {key}: granular {o.mean():.1f} ± {o.std():.1f}, LIGGGHTS "
+                 f"{g.mean():.1f} ± {g.std():.1f} (mean ± scatter over seeds)")
+    return rows
