@@ -3,6 +3,8 @@
 import argparse
 import sys
 
+from .errors import MissingExtraError
+
 # The top layer: it parses the options and calls the tools (granular.tools), which take
 # plain arguments and return results, prints the text they give back, and draws the
 # figures (granular.viz). Each tool is imported when its command runs, so that one
@@ -193,7 +195,11 @@ def main(argv=None):
                    help="lift baffle 1 at this speed [m/s] (default: instant withdrawal)")
     x.set_defaults(func=_export)
     args = parser.parse_args(argv)
-    return args.func(args)
+    try:
+        return args.func(args)
+    except MissingExtraError as err:     # a tool's optional dependency: say which extra
+        print(f"granular {args.command}: {err}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -20,3 +20,14 @@ class StabilityError(GranularError, RuntimeError):
 
 class DomainError(GranularError, RuntimeError):
     """A ball left the model domain and the scene asked for an error (``on_exit='error'``)."""
+
+
+class MissingExtraError(GranularError, ImportError):
+    """A tool needs an optional dependency that is not installed.
+
+    The engine needs only numpy, numba, matplotlib and tqdm; a tool that needs more
+    (Dask for parallel sweeps, meshio for LIGGGHTS meshes) imports it when it runs, and
+    says which *extra* of ``granular-dem`` installs it, e.g.
+    ``pip install 'granular-dem[calibrate]'``. An ``ImportError``, so code that
+    already catches one keeps working.
+    """

@@ -20,5 +20,8 @@ Nothing below this layer imports from it, and nothing here imports the figures
 * ``bench_liggghts``: ``granular bench --vs-liggghts``, the same column in both engines.
 
 The submodules are not imported here: ``import granular.tools.sweep`` loads what it
-needs and no more.
+needs and no more. A tool that needs an optional dependency (an *extra* of
+``granular-dem``: ``calibrate`` for Dask, ``liggghts`` for meshio) imports it when it
+runs, and says which extra installs it when it is missing
+(:class:`granular.errors.MissingExtraError`).
 """

@@ -7,7 +7,8 @@ columns. Each point of the grid runs the four cases, all in parallel on Dask
 the mean relative difference to the test values over the 12 numbers.
 
 :func:`run_calibration` runs the grid; :func:`calibration_summary` is the text the command
-prints.
+prints. Running on Dask needs the ``calibrate`` extra (``pip install
+'granular-dem[calibrate]'``); ``scheduler="serial"`` does not.
 """
 import itertools
 import json
@@ -60,7 +61,7 @@ def run_calibration(frics=(0.35,), rr_frics=(0.1, 0.2, 0.3, 0.5), restitutions=(
         Worker processes of the local Dask cluster (default: one per core).
     scheduler : None, "serial" or str
         None: a Dask LocalCluster of ``workers`` processes; ``"serial"``: here, one job
-        after another; otherwise a Dask scheduler address (see
+        after another (no Dask needed); otherwise a Dask scheduler address (see
         :func:`granular.tools.sweep.run_sweep`).
     json_path : str, optional
         Write the points to this file as JSON.

@@ -23,6 +23,9 @@ How our linear model (Eqs. 4-9) maps onto ``hooke/stiffness``:
 ``read_dump`` reads ``dump custom`` files (the deck writes ``id type x y z vx vy vz omegax
 omegay omegaz radius mass``) into frames; ``scene_from_frame`` turns a frame into a
 :class:`~granular.scene.Scene` so that :mod:`granular.measure` and the plots work on it.
+
+The walls' STL meshes are written with meshio, from the ``liggghts`` extra (``pip install
+'granular-dem[liggghts]'``); reading dumps needs nothing more than numpy.
 """
 import math
 import os
@@ -35,6 +38,7 @@ from ..errors import InputError
 from ..scene import Scene
 from ..timestep import critical_timestep
 from ..walls import Wall
+from ._extras import require
 
 #: Columns of the dumps the deck writes (LIGGGHTS names).
 DUMP_COLUMNS = ("id", "type", "x", "y", "z", "vx", "vy", "vz", "omegax", "omegay", "omegaz",
@@ -101,9 +105,14 @@ def _wall_id(i):
     return f"wall{i}"
 
 
+def _meshio():
+    return require("meshio", "A LIGGGHTS deck (its walls are STL meshes)")
+
+
 def write_stl(path, facets):
-    """Write triangles ``(k, 3, 3)`` [m] as an ASCII STL file (with meshio)."""
-    import meshio
+    """Write triangles ``(k, 3, 3)`` [m] as an ASCII STL file (with meshio, from the
+    ``liggghts`` extra)."""
+    meshio = _meshio()
     points = facets.reshape(-1, 3)
     cells = np.arange(len(points)).reshape(-1, 3)
     meshio.write(path, meshio.Mesh(points, [("triangle", cells)]), file_format="stl",
@@ -131,8 +140,14 @@ def write_deck(scene, model, directory, *, dt=None, steps=None, time=None, skin=
         always dumped (``dump/<name>.final.liggghts``).
     processors : str, optional
         LIGGGHTS's MPI grid, e.g. ``"1 2 1"`` to split along y; default: LIGGGHTS chooses.
+
+    Raises
+    ------
+    granular.errors.MissingExtraError
+        meshio (the walls' STL meshes) is not installed: the ``liggghts`` extra.
     """
     _check_exportable(scene, model, local_damping)
+    _meshio()                                  # before anything is written
     b = scene.balls
     if dt is None:
         dt = safety * critical_timestep(b, model, 3, has_walls=bool(scene.walls),
@@ -232,6 +247,7 @@ def collapse_deck(directory, case=1, scale=1.0, seed=0, model=None, steps=None, 
     """
     from ..scenes.collapse import (CALIBRATED, baffle_clear_time, column_scene,
                                   default_model, time_cap)
+    _meshio()                                  # before the column is packed, not after
     scene, info = column_scene(case, 3, scale, length, height, seed)
     baffle = scene.walls[1]
     if baffle_speed:

@@ -10,10 +10,13 @@ Workers started here inherit this process's environment, so they share its numba
 (``NUMBA_CACHE_DIR``, or granular's default under ``~/.cache/granular``): kernels compile
 once, not once per worker. On a cluster, point ``NUMBA_CACHE_DIR`` of every worker at a
 shared or per-node directory.
+
+Dask is an optional dependency: ``pip install 'granular-dem[calibrate]'``.
 """
 import os
 
 from ..errors import InputError
+from ._extras import require
 
 
 def run_sweep(fn, jobs, scheduler=None, workers=None, progress=False):
@@ -30,20 +33,27 @@ def run_sweep(fn, jobs, scheduler=None, workers=None, progress=False):
         address of a running ``dask scheduler``.
     workers : int, optional
         Worker processes of the LocalCluster (default: one per core, at most one per job).
+    progress : bool
+        Show Dask's progress bar.
+
+    Raises
+    ------
+    granular.errors.MissingExtraError
+        Dask is needed (any ``scheduler`` but ``"serial"``) and not installed: the
+        ``calibrate`` extra installs it.
     """
     jobs = list(jobs)
     if not jobs:
         return []
     if scheduler == "serial":
         return [fn(job) for job in jobs]
-    try:
-        from dask.distributed import Client, LocalCluster, progress as dask_progress
-    except ImportError as err:           # pragma: no cover - dask is a dependency
-        raise InputError("run_sweep: dask.distributed is not installed; pip install "
-                         "'dask[distributed]', or use scheduler='serial'.") from err
     if workers is not None and int(workers) < 1:
         raise InputError(f"run_sweep: workers={workers} must be at least 1 (or None: one "
                          "per core).")
+    distributed = require("dask.distributed", "A sweep on Dask (run_sweep)",
+                          instead="scheduler='serial' (--scheduler serial) runs the jobs "
+                          "here without it, one after another.")
+    Client, LocalCluster = distributed.Client, distributed.LocalCluster
     if scheduler is None:
         n = int(workers) if workers is not None else min(os.cpu_count() or 1, len(jobs))
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
@@ -55,7 +65,7 @@ def run_sweep(fn, jobs, scheduler=None, workers=None, progress=False):
     try:
         futures = client.map(fn, jobs, pure=False)
         if progress:
-            dask_progress(futures)
+            distributed.progress(futures)
         return client.gather(futures)
     finally:
         client.close()
