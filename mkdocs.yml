@@ -103,8 +103,12 @@ nav:
       - Neighbours: api/neighbors.md
       - Motion: api/motion.md
       - Errors: api/errors.md
-      - LIGGGHTS decks and dumps: api/liggghts.md
-      - Parameter sweeps: api/sweep.md
+      - Tools:
+          - The jobs: api/tools.md
+          - Parameter sweeps: api/sweep.md
+          - LIGGGHTS decks and dumps: api/liggghts.md
+          - Benchmarks: api/bench.md
+      - Figures: api/viz.md
   - Running a scene in LIGGGHTS: liggghts.md
   - Results: results.md
   - Performance: performance.md

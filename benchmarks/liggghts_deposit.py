@@ -3,9 +3,10 @@
     python benchmarks/liggghts_deposit.py docs/results/case1_3d_s1.json --ranks 2
 
 Reads a `granular collapse --dim 3 --json` record, writes the same case (same packing
-seed, scale and model defaults) as a LIGGGHTS deck with `granular.tools.liggghts.collapse_deck`,
-runs it for the record's simulated time, reads the final dump back and measures the
-deposit with granular's tools. Writes docs/results/liggghts_<record name>.json.
+seed, scale and model defaults) as a LIGGGHTS deck with
+`granular.tools.liggghts.collapse_deck`, runs it for the record's simulated time, reads the
+final dump back and measures the deposit with granular's tools. Writes
+docs/results/liggghts_<record name>.json.
 """
 import argparse
 import json

@@ -3,7 +3,8 @@
 Figures are medians of several timed runs; the thread counts alternate within one
 process so that their ratio is measured under the same machine load. Cold compile time
 is measured in a fresh process with an empty numba cache, the cached start in a second
-fresh process.
+fresh process. :func:`run_bench` is ``granular bench``, :func:`scaling` ``granular bench
+--scaling``; both return their figures and give their report's lines to ``echo``.
 """
 import os
 import statistics

@@ -10,7 +10,7 @@ profile) at each timestep, skin and restitution, against a converged reference
 (``safety`` 0.1). A collapse is chaotic (a change in the last bit of one force changes
 which balls roll where), so every point is the mean over three packing seeds and is shown
 beside the standard error of that mean: a difference below it is not resolved. Wall
-times are of single runs, serially.
+times are of single runs, serially. :func:`run_accuracy` runs both.
 """
 import math
 import time
@@ -166,7 +166,7 @@ def run_accuracy(dims=(2, 3), echo=None):
 
     Returns ``dict(impacts=rows, collapse=sweeps)``; ``echo`` (e.g. ``print``) is given
     each line of the report as it is measured. The figure of the fronts is
-    :func:`granular.viz.fronts_figure` of ``sweeps``.
+    :func:`granular.viz.figures.fronts_figure` of ``sweeps``.
     """
     echo = echo or (lambda *_: None)
     echo("granular bench --accuracy\n\n(a) analytic impacts: relative errors at dt = safety x "

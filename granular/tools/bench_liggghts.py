@@ -9,7 +9,8 @@ LIGGGHTS's own "Loop time" is used (it excludes reading the deck), and ours time
 cycles only (the kernels are compiled and the Simulation built before the clock starts).
 
 ``--full`` also runs the whole collapse in both and measures both deposits with
-:mod:`granular.measure`, reading LIGGGHTS's final dump back.
+:mod:`granular.measure`, reading LIGGGHTS's final dump back. :func:`run_vs_liggghts` is
+the command as a function.
 """
 import os
 import shutil

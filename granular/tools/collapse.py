@@ -4,7 +4,7 @@ paper (Tables 4-5).
 :func:`run_collapse_job` takes the command's options as plain keyword arguments and
 returns the simulation and its result; :func:`collapse_summary` is the text the command
 prints. The figure like the paper's Fig. 8 is drawn by
-:func:`granular.viz.collapse_figure`.
+:func:`granular.viz.figures.collapse_figure`.
 """
 import json
 

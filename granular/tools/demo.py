@@ -1,7 +1,8 @@
 """The ``granular demo`` job: balls poured into a box settle; the energy ledger.
 
 :func:`pour_demo` runs it and returns the simulation and a report; :func:`demo_summary`
-is the text the command prints. The figure is drawn by :func:`granular.viz.pour_figure`.
+is the text the command prints. The figure is drawn by
+:func:`granular.viz.figures.pour_figure`.
 """
 import time
 
