@@ -1,0 +1,109 @@
+"""The ``granular collapse`` job: run a case of the source study and compare it with the
+paper (Tables 4-5).
+
+:func:`run_collapse_job` takes the command's options as plain keyword arguments and
+returns the simulation and its result; :func:`collapse_summary` is the text the command
+prints. The figure like the paper's Fig. 8 is drawn by
+:func:`granular.viz.figures.collapse_figure`.
+"""
+import json
+
+from ..scenes.collapse import CALIBRATED, default_model, format_table, run_collapse
+
+#: The main job's defaults (see :data:`granular.scenes.collapse.CALIBRATED`).
+DEFAULT_RR_FRIC = CALIBRATED["rr_fric"]
+DEFAULT_RESTITUTION = CALIBRATED["restitution"]
+
+
+def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, seed=0,
+                     rr_fric=DEFAULT_RR_FRIC, restitution=DEFAULT_RESTITUTION, fric=None,
+                     local_damping=0.0, baffle_speed=None, max_time=None, threads=None,
+                     json_path=None, progress=False):
+    """Run a case's collapse with the main job's model; returns ``(sim, result)``.
+
+    With no arguments this is ``granular collapse``: case 1 in 2D at the paper's size,
+    with Table 1's linear model plus the calibrated rolling resistance and normal
+    dashpot.
+
+    Parameters
+    ----------
+    case : int
+        The source study's column, 1-6 (Tables 2-3).
+    dim : {2, 3}
+        Discs in the box's x-z section, or spheres in the whole box.
+    scale : float
+        Factor on every ball radius (> 1: fewer, larger balls).
+    length_mm, height_mm : float, optional
+        A custom column length L and height H [mm] instead of the case's.
+    seed : int
+        Seed of the column's packing.
+    rr_fric : float
+        Rolling resistance coefficient mu_r (PFC rrlinear) [-].
+    restitution : float
+        Normal restitution e; sets the normal dashpot [-].
+    fric : float, optional
+        Friction coefficient (default: Table 1's 0.35) [-].
+    local_damping : float
+        PFC's local damping coefficient [-].
+    baffle_speed : float, optional
+        Lift baffle 1 at this speed [m/s] (default: remove it at once).
+    max_time : float, optional
+        Cap on the simulated time [s] (default: the case's time cap).
+    threads : int, optional
+        Threads for the kernels (default: 1 below 4000 balls, else all).
+    json_path : str, optional
+        Write :func:`json_record` of the result to this file.
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    sim : granular.Simulation
+        The simulation, at the end of the run.
+    result : dict
+        What :func:`granular.scenes.collapse.run_collapse` returns.
+    """
+    model = default_model(rr_fric=rr_fric, restitution=restitution)
+    if fric is not None:
+        model.fric = float(fric)
+    sim, result = run_collapse(case=case, dim=dim, scale=scale,
+                               length=None if length_mm is None else length_mm / 1e3,
+                               height=None if height_mm is None else height_mm / 1e3,
+                               seed=seed, model=model, local_damping=local_damping,
+                               baffle_speed=baffle_speed, max_time=max_time,
+                               progress=progress, threads=threads)
+    if json_path:
+        with open(json_path, "w") as f:
+            json.dump(json_record(result), f, indent=2)
+    return sim, result
+
+
+def collapse_summary(result):
+    """The text ``granular collapse`` prints for a result: the case, the model, how the
+    run ended, and the comparison with the paper
+    (:func:`granular.scenes.collapse.format_table`)."""
+    lines = [
+        f"granular collapse: case {result['case']}, {result['dim']}D, "
+        f"{result['particles']} balls (porosity {result['porosity']:.3f}), L = "
+        f"{1e3 * result['L']:.0f} mm, H = {1e3 * result['H']:.0f} mm"
+        + (f", S = {1e3 * result['S']:.0f} mm" if result.get("S") else ""),
+        f"  {result['model']}, local damping {result['local_damping']}",
+        f"  ended by {result['end']} at t = {result['sim_time_s']:.2f} s, {result['steps']} "
+        f"steps of dt = {result['dt_s']:.3g} s, wall {result['wall_s']:.1f} s, "
+        f"energy residual {result['energy_residual']:.2e}",
+        format_table(result)]
+    return "\n".join(lines)
+
+
+def json_record(result):
+    """The JSON record of a run (SI plus *_mm / *_deg figures; no arrays)."""
+    keys = ("case", "dim", "particles", "height_mm", "length_mm", "angle_deg",
+            "baffle2_height_mm", "baffle2_angle_deg", "sim_time_s", "steps", "wall_s",
+            "energy_residual", "end", "dt_s", "porosity", "L", "H", "S", "scale", "seed",
+            "com_drop_mm", "model", "local_damping", "energy_history")
+    out = {}
+    for k in keys:
+        if k in result:
+            v = result[k]
+            out[k] = v.item() if hasattr(v, "item") else v
+    return out
