@@ -6,6 +6,12 @@
   copy, no symlink: the notebooks are read and executed where they are. ``on_config``
   puts every lesson in the nav (a new notebook needs no edit here), and
   ``on_page_markdown`` writes the list of lessons into ``lessons/index.md``.
+* Lessons executed once: with ``GRANULAR_LESSONS_EXECUTED=DIR`` in the environment (the
+  test suite sets it, ``tests/conftest.py``) the pages are rendered from the executed
+  copies ``DIR/lessons/*.ipynb`` that the lesson tests of the same session produced, and
+  mkdocs-jupyter does not execute them again. Each copy must have the cells of the
+  notebook in ``lessons/`` (else the build fails: no stale outputs), and the download link
+  still gets the notebook as stored. Without the variable mkdocs-jupyter executes them.
 * Offline: nbconvert's widget loader fetches its renderer from a CDN and an interactive
   widget can only draw itself with a live kernel, so ``on_page_content`` removes the
   loader and puts a visible note where each widget would be (the static figure printed
@@ -20,6 +26,7 @@ import json
 import os
 import pathlib
 import re
+import shutil
 
 try:  # the hook module is imported by mkdocs, the extension class by griffe
     import griffe
@@ -31,6 +38,24 @@ from mkdocs.structure.files import File
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 LESSONS = ROOT / "lessons"
+EXECUTED = "GRANULAR_LESSONS_EXECUTED"   # DIR holding DIR/lessons/*.ipynb, already executed
+
+
+def executed_lessons():
+    """The folder holding ``lessons/*.ipynb`` already executed, or None (build runs them)."""
+    folder = os.environ.get(EXECUTED)
+    return pathlib.Path(folder).resolve() if folder else None
+
+
+def _check_executed_copy(stored, executed):
+    """The executed copy has exactly the stored notebook's cells: its outputs are current."""
+    if not executed.is_file():
+        raise PluginError(f"{EXECUTED}: {executed} is missing (run the lesson first)")
+    cells = [json.loads(p.read_text(encoding="utf-8"))["cells"] for p in (stored, executed)]
+    sources = [[(c["cell_type"], "".join(c["source"])) for c in cs] for cs in cells]
+    if sources[0] != sources[1]:
+        raise PluginError(f"{EXECUTED}: {executed} is not an execution of {stored} as it "
+                          "is now (its cells differ): its outputs would be stale")
 
 # ------------------------------------------------------------------ lessons as pages
 LESSONS_TABLE = "<!-- lessons-list -->"
@@ -55,6 +80,8 @@ def on_config(config):
     # The lessons' figures are inline images: a kernel that inherits MPLBACKEND=Agg (as CI
     # sets for the tests) would draw them nowhere. The kernels start from this process.
     os.environ["MPLBACKEND"] = "module://matplotlib_inline.backend_inline"
+    if executed_lessons() is not None:
+        config.plugins["mkdocs-jupyter"].config["execute"] = False   # they ran already
     nav = config.nav or []
     section = next((item for item in nav if isinstance(item, dict) and "Lessons" in item), None)
     if section is None:
@@ -81,14 +108,29 @@ def on_page_markdown(markdown, page, config, files):
 
 @event_priority(50)  # before mkdocs-jupyter wraps notebooks (default priority 0)
 def on_files(files, config):
+    executed = executed_lessons()
     for path in sorted(LESSONS.glob("*.ipynb")):
         uri = f"lessons/{path.name}"
+        if executed is not None:
+            _check_executed_copy(path, executed / uri)
         if files.get_file_from_path(uri) is None:
             # src_dir = the repository root, so that src_uri "lessons/x.ipynb" resolves to
-            # the real notebook (File.generated would hide the path from mkdocs-jupyter).
-            files.append(File(uri, src_dir=str(ROOT), dest_dir=config.site_dir,
+            # the real notebook (File.generated would hide the path from mkdocs-jupyter),
+            # or the folder of the executed copies.
+            src = ROOT if executed is None else executed
+            files.append(File(uri, src_dir=str(src), dest_dir=config.site_dir,
                               use_directory_urls=config.use_directory_urls))
     return files
+
+
+@event_priority(-50)  # after mkdocs-jupyter copied each page's source beside it
+def on_post_build(config):
+    if executed_lessons() is None:
+        return
+    for path in sorted(LESSONS.glob("*.ipynb")):   # the download is the notebook as stored
+        target = pathlib.Path(config.site_dir) / "lessons" / path.name
+        if target.is_file():
+            shutil.copyfile(path, target)
 
 
 # ------------------------------------------------------------------ widgets offline

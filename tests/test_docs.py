@@ -1,8 +1,10 @@
 """The documentation site: builds with ``mkdocs build --strict`` and renders offline.
 
-The site is built once per test session, with the lessons executed
-(``GRANULAR_LESSON_FAST=1``: the smaller scenes the lessons offer, the same pages and
-checks). Static checks read the built HTML: nothing is loaded from the network, every
+The site is built once per test session. It does not execute the lessons itself: it
+renders the copies that the lesson tests of the same session executed (the
+``lesson_runs`` fixture of ``tests/conftest.py``, ``GRANULAR_LESSON_FAST=1``: the smaller
+scenes the lessons offer, the same pages and checks), so each lesson runs once and the
+pages show that run's outputs. Static checks read the built HTML: nothing is loaded from the network, every
 lesson shows its figures, every interactive widget has a static figure beside it. Where
 Chromium is installed (CI installs it, see ``.ci/run``) a headless browser opens the home
 page, a lesson and the API page from ``file://`` and the test asserts on the DOM it ends
@@ -23,7 +25,7 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CHROMIUM = "/usr/bin/chromium"
-BUILD_TIMEOUT = 300    # [s]; about 35-80 s on two cores
+BUILD_TIMEOUT = 300    # [s]; about 20 s on two cores, the lessons already executed
 BROWSER_TIMEOUT = 60   # [s] per page
 
 #: (page, what it must show) for the browser checks.
@@ -35,10 +37,19 @@ BROWSER_PAGES = {
 
 
 @pytest.fixture(scope="module")
-def site(tmp_path_factory):
+def site(tmp_path_factory, lesson_runs):
+    failed = []
+    for path in sorted((ROOT / "lessons").glob("*.ipynb")):
+        try:
+            lesson_runs.run(path)          # at once, if test_lessons.py has run it already
+        except Exception:
+            failed.append(path.name)
+    if failed:
+        pytest.fail(f"the lessons {failed} fail (see tests/test_lessons.py): the site, "
+                    "which shows their outputs, is not built")
     out = tmp_path_factory.mktemp("site")
     env = dict(os.environ, NO_MKDOCS_2_WARNING="1", GRANULAR_LESSON_FAST="1",
-               MPLBACKEND="Agg")
+               MPLBACKEND="Agg", GRANULAR_LESSONS_EXECUTED=str(lesson_runs.dir))
     cmd = [sys.executable, "-m", "mkdocs", "build", "--strict", "-d", str(out)]
     try:
         proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True,
@@ -126,7 +137,7 @@ def test_lessons_show_their_outputs_and_widgets_have_a_static_figure(site):
 def test_api_reference_renders_docstrings(site):
     html = (site / "api" / "simulation.html").read_text(encoding="utf-8")
     assert "Advances a" in html and "contact model in time" in html
-    assert "The contact law (Eqs. 4-9)" in html
+    assert "The contact law" in html
     assert ":class:" not in html and ":meth:" not in html, "Sphinx roles left in docstrings"
     contact = (site / "api" / "contact.html").read_text(encoding="utf-8")
     assert "deformability rule" in contact

@@ -1,20 +1,23 @@
 """The lessons (lessons/*.ipynb) run top to bottom, and are stored without outputs.
 
-Each notebook is executed with nbclient in a fresh ``python3`` kernel, working in
-``lessons/``. A cell that raises fails its notebook's test; every lesson ends in a check
-cell that ``assert``s the library against the equations it restates, so a change in the
-engine that breaks a lesson's physics fails here. ``GRANULAR_LESSON_FAST=1`` in the
-environment makes the costlier cells use smaller scenes (the checks stay the same).
+Each notebook is executed once per test session, in a fresh ``python3`` kernel working in
+``lessons/`` (the ``lesson_runs`` fixture of ``tests/conftest.py``; the documentation build
+of ``test_docs.py`` renders these same executed copies instead of running the lessons
+again). A cell that raises fails its notebook's test; every lesson ends in a check cell
+that ``assert``s the library against the equations it restates, so a change in the engine
+that breaks a lesson's physics fails here. The kernel runs with ``GRANULAR_LESSON_FAST=1``
+(smaller scenes in the costlier cells, the same checks) unless the environment sets it:
+``GRANULAR_LESSON_FAST=0 python -m pytest tests/test_lessons.py`` runs the full sizes.
 """
 import pathlib
 
-import nbclient
 import nbformat
 import pytest
 
 LESSONS = pathlib.Path(__file__).resolve().parent.parent / "lessons"
 NOTEBOOKS = sorted(LESSONS.glob("*.ipynb"))
-CELL_TIMEOUT = 300  # [s] per cell
+#: lessons that run a column collapse (several seconds each, even in the fast mode)
+SLOW = {"07_column_collapse", "08_double_baffle"}
 
 
 def test_lessons_exist():
@@ -30,9 +33,26 @@ def test_lesson_is_stored_without_outputs(path):
     assert not dirty, f"{path.name}: cells {dirty} carry outputs; clear them before committing"
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_lesson_runs(path):
-    nb = nbformat.read(path, as_version=4)
-    client = nbclient.NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
-                                     resources={"metadata": {"path": str(LESSONS)}})
-    client.execute()   # raises CellExecutionError, naming the cell, if any cell fails
+@pytest.mark.parametrize("path", [pytest.param(p, id=p.stem, marks=[pytest.mark.slow]
+                                               if p.stem in SLOW else [])
+                                  for p in NOTEBOOKS])
+def test_lesson_runs(path, lesson_runs):
+    """Runs the lesson; its check cell asserts the engine against the source study:
+
+    * lesson 1: the overlap of Eq. (2), from the distance of Eq. (1), to round-off, and the
+      contact point of Eq. (3) at R - U^n/2 from each centre; closest points on facets;
+    * lesson 2: the normal force k_n U^n n of Eq. (5), with PFC's deformability rule;
+    * lesson 3: the contact force splits as Eq. (4), its normal part k_n U^n and its shear
+      part -k_s V^s dt of Eq. (6), Eq. (7) and Eq. (8); the shear force grows by Eq. (8)
+      per step and is capped at mu F^n by Eq. (9), and the slip is booked as friction loss;
+    * lesson 4: the moments of Eq. (10) about the contact point of Eq. (3), Newton's third
+      law, and the balance of forces and moments of a settling pile;
+    * lesson 5: a free ball follows the parabola of Eq. (11), a free sphere keeps its spin
+      (Eq. (13) without gyroscopic terms), I = beta m R^2 of Eq. (14), and on an incline
+      the acceleration of Eq. (11) and the spin-up of Eq. (12), M = I dw/dt with the arm
+      of Eq. (3) and the friction limit of Eq. (9);
+    * lesson 6: the contact duration and restitution of a collision (Eq. (5) with
+      Eq. (11)) and the critical timestep;
+    * lessons 7 and 8: the deposit measurements of the column collapses.
+    """
+    lesson_runs.run(path)   # raises CellExecutionError, naming the cell, if any cell fails
