@@ -1,5 +1,8 @@
 """Closest points on wall facets (granular.geometry): property tests against independent oracles.
 
+A ball-wall contact is measured from the facet's point closest to the ball's centre, q:
+the distance of Eq. (1) is d = |q - x^{[b]}| and the overlap of Eq. (2) is U^n = R^{[b]} - d.
+
 The oracle for a triangle projects the point onto the facet's plane (kept if it lies inside,
 tested with edge functions) and otherwise takes the best of the three clamped edge
 projections. It shares no code path with the engine's barycentric region test. A second,

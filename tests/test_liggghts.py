@@ -126,7 +126,8 @@ def test_liggghts_runs_two_walls_and_a_removal(tmp_path):
 @pytest.mark.skipif(LIGGGHTS is None, reason="LIGGGHTS not installed (apt-get install liggghts)")
 def test_liggghts_runs_the_deck_and_agrees_on_resting_overlap(tmp_path):
     """A sphere dropped on the floor comes to rest with overlap m g / kn_wall in both
-    engines (a hand-checkable number: the deck's wall stiffness is ours exactly)."""
+    engines (a hand-checkable number: the deck's wall stiffness is ours exactly): the
+    normal force of Eq. (5) on the wall overlap of Eq. (2) carries the weight."""
     s = gr.Scene(dim=3)
     r, rho = 0.0045, 1600.0
     s.add_balls([[0.02, 0.02, 0.006]], radius=r, density=rho)

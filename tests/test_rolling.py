@@ -3,7 +3,9 @@
 Analytic checks for a ball on a floor or an incline (a wall facet, so R_eff = R):
 
 * rolling on a floor with the rolling moment at its cap decelerates at
-  mu_r g / (1 + beta): m a = -f, I alpha = f R - M*, a = alpha R;
+  mu_r g / (1 + beta): m a = -f (Eq. (11)), I alpha = f R - M* (Eq. (13) without its
+  gyroscopic terms, a ball's moments of inertia being equal), a = alpha R, with
+  I = beta m R^2 of Eq. (14);
 * on an incline a ball held by rolling resistance alone stays put while
   tan(theta) < mu_r, and above it rolls down at g (sin - mu_r cos) / (1 + beta).
 """
@@ -134,7 +136,11 @@ def test_ledger_closes_with_rolling_resistance(dim):
 
 
 def test_rolling_moment_pair_is_equal_and_opposite(dim):
-    """Two spinning balls in contact, no gravity: total angular momentum is conserved."""
+    """Two spinning balls in contact, no gravity: total angular momentum is conserved.
+
+    Each ball obeys Eq. (12), M = dH/dt; the sum over both stays constant only if the
+    moments of the contact force about the contact point, Eq. (10), and the rolling pair
+    +M_r / -M_r cancel with the orbital part."""
     scene = gr.Scene(dim=dim, gravity=np.zeros(dim))
     d = 2 * R * 0.999
     pos = [[0.0, 0.0], [d, 0.0]] if dim == 2 else [[0, 0, 0], [d, 0, 0]]
