@@ -2,6 +2,8 @@
 import subprocess
 import sys
 
+import pytest
+
 
 def test_demo_prints_ledger_and_saves_figure(tmp_path):
     fig = tmp_path / "demo.png"
@@ -20,6 +22,7 @@ def test_demo_3d_without_figure():
     assert "spheres" in out and "figure saved" not in out
 
 
+@pytest.mark.slow   # builds the 3D packing of case 5 (about 25 s on two cores, fresh cache)
 def test_export_writes_a_liggghts_deck_of_the_case(tmp_path):
     out = subprocess.run([sys.executable, "-m", "granular.cli", "export", "--liggghts",
                           str(tmp_path), "--case", "5", "--scale", "3", "--steps", "100"],

@@ -33,6 +33,7 @@ def test_scene_is_built_as_specified(case):
     assert 0.1 < info["porosity"] < 0.3                  # a dense disc packing
 
 
+@pytest.mark.slow   # builds a 3D packing
 def test_3d_scene_has_the_box_width_and_a_dense_packing():
     scene, info = C.column_scene(case=1, dim=3, scale=4.0, seed=0)
     box = scene.walls[0].facets.reshape(-1, 3)
@@ -48,6 +49,7 @@ def test_custom_aspect_ratio_moves_the_baffle():
     assert (scene.balls.pos[:, 1] + scene.balls.radius).max() <= 0.15 + 1e-12
 
 
+@pytest.mark.slow   # six collapses, 1-4 s each (more for the one that compiles)
 @pytest.mark.parametrize("case", [1, 2, 3, 4, 5, 6])
 def test_collapse_of_every_case_gives_sane_numbers(case):
     model = C.default_model(rr_fric=0.3, restitution=0.4)
@@ -63,6 +65,7 @@ def test_collapse_of_every_case_gives_sane_numbers(case):
         assert 0 < r["baffle2_angle_deg"] < 60
 
 
+@pytest.mark.slow   # three collapses
 def test_same_seed_same_numbers():
     model = C.default_model(rr_fric=0.3, restitution=0.4)
     a = C.run_collapse(case=1, dim=2, scale=3.0, seed=7, model=model)[1]
@@ -73,6 +76,7 @@ def test_same_seed_same_numbers():
     assert c["particles"] != a["particles"] or c["length_mm"] != a["length_mm"]
 
 
+@pytest.mark.slow   # a 3D collapse
 def test_3d_collapse_small():
     model = C.default_model(rr_fric=0.3, restitution=0.4)
     sim, r = C.run_collapse(case=1, dim=3, scale=4.0, model=model, max_time=1.5)

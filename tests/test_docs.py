@@ -23,6 +23,8 @@ import urllib.parse
 
 import pytest
 
+pytestmark = pytest.mark.slow   # the whole site, and every lesson unless test_lessons ran them
+
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CHROMIUM = "/usr/bin/chromium"
 BUILD_TIMEOUT = 300    # [s]; about 20 s on two cores, the lessons already executed

@@ -17,6 +17,7 @@ def test_run_sweep_keeps_the_order_of_the_jobs():
     assert run_sweep(_square_plus, []) == []
 
 
+@pytest.mark.slow   # four collapses, two of them on a local Dask cluster
 def test_calibration_on_a_local_cluster_equals_the_serial_run():
     """Two grid points of a small 2D case-1 collapse: every figure is bit-identical."""
     kw = dict(frics=[0.35], rr_frics=[0.2, 0.5], restitutions=[0.4], dim=2, scale=3.0,
