@@ -26,16 +26,11 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 EQUATIONS = range(1, 15)   # Eqs. (1)-(14) of the source study
 
-#: files being rewritten elsewhere that still cite the study in other forms (see the
-#: report of test_no_other_citation_form); granular/liggghts.py moves to granular/tools/
-RESTRUCTURING = ["granular/cycle.py", "granular/contact/__init__.py",
-                 "granular/contact/forces.py", "granular/contact/linear.py",
-                 "granular/motion.py", "granular/_vec.py", "granular/liggghts.py",
-                 "granular/tools/liggghts.py", "tests/test_invariants.py",
-                 "tests/test_physics.py"]
-#: k whose citation ``Eq. (k)`` the compiled kernels (contact/, motion.py, _vec.py,
-#: cycle.py) do not have yet: ``Eqs. (7)-(8)``, ``Eqs. (12)-(14)``, ``(Eq. 14)``
-KERNEL_MISSING = {7, 8, 12, 13, 14}
+#: files exempt from the form check (none now; see the
+#: report of test_no_other_citation_form)
+RESTRUCTURING = []
+#: k whose citation ``Eq. (k)`` the compiled kernels do not have yet.
+KERNEL_MISSING = set()
 
 
 def _chunks(path):
