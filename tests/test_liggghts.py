@@ -12,13 +12,14 @@ from granular.tools import liggghts as lg
 from granular.errors import InputError
 
 
-def _scene():
+def _scene(gate_velocity=None):
     s = gr.Scene(dim=3)
     g = np.stack(np.meshgrid(np.arange(3), np.arange(3), np.arange(2), indexing="ij"),
                  -1).reshape(-1, 3)
     s.add_balls(0.006 + 0.011 * g, radius=0.0045, density=1600.0)
     s.add_wall(gr.walls.box((0, 0, 0), (0.04, 0.04, 0.06)))
-    s.add_wall(gr.walls.baffle(0.02, (0.0, 0.0), (0.04, 0.06), remove_at=0.01, name="gate"))
+    s.add_wall(gr.walls.baffle(0.02, (0.0, 0.0), (0.04, 0.06), remove_at=0.01, name="gate",
+                               velocity=gate_velocity))
     return s
 
 
@@ -60,8 +61,7 @@ def test_deck_refuses_what_liggghts_cannot_do(tmp_path):
         lg.write_deck(s2, model, tmp_path, steps=10)
     with pytest.raises(InputError, match="local damping"):
         lg.write_deck(_scene(), model, tmp_path, steps=10, local_damping=0.7)
-    s = _scene()
-    s.walls[1].velocity_function = gr.walls.lift(0.1, 3)
+    s = _scene(gate_velocity=gr.walls.lift(0.1, 3))
     with pytest.raises(InputError, match="velocity function"):
         lg.write_deck(s, model, tmp_path, steps=10)
     with pytest.raises(InputError, match="steps= or time="):

@@ -20,7 +20,7 @@ from .sweep import run_sweep
 def _one(job):
     case, dim, scale, seed, fric, rr_fric, restitution = job
     model = default_model(rr_fric=rr_fric, restitution=restitution)
-    model.fric = fric
+    model = model.replace(fric=fric)
     _, r = run_collapse(case=case, dim=dim, scale=scale, seed=seed, model=model)
     return job, (r["height_mm"], r["length_mm"], r["angle_deg"], r["particles"], r["wall_s"])
 

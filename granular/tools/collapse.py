@@ -65,7 +65,7 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
     """
     model = default_model(rr_fric=rr_fric, restitution=restitution)
     if fric is not None:
-        model.fric = float(fric)
+        model = model.replace(fric=float(fric))
     sim, result = run_collapse(case=case, dim=dim, scale=scale,
                                length=None if length_mm is None else length_mm / 1e3,
                                height=None if height_mm is None else height_mm / 1e3,
