@@ -13,7 +13,7 @@ stage                  does                                       module
 ``walls``, ``events``  t <- t + dt, walls move, events fire       :mod:`granular.walls`,
                                                                   :mod:`granular.events`
 ``neighbours``         candidate pairs when the skin is used up   :mod:`granular.neighbors`
-``forces``             Eq. (1)–Eq. (10) on every contact          :mod:`granular.contact`
+``forces``             Eq. (1)–Eq. (10) on every contact          ``granular.contact``
 =====================  =========================================  =====================
 
 The ledger (:mod:`granular.ledger`), exits (:mod:`granular.exits`) and overlap checks

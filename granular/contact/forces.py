@@ -9,7 +9,7 @@ history and a scene without rotation never reads omega, and per law (the type of
 record, see :mod:`granular.contact.law`).
 
 Kernels take records (named tuples of arrays, see :mod:`granular.contact.state`):
-``balls`` (:class:`~granular.scene.BallArrays`), the contacts' arrays, the walls' arrays,
+``balls`` (``granular.scene.BallArrays``), the contacts' arrays, the walls' arrays,
 the law's record and dt. Records are unpacked into locals before a parallel loop (numba 0.68
 loses writes made through a tuple's field inside ``prange``).
 """
@@ -32,7 +32,7 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
 
     ``strain, e_slip, e_dash, worst = kernel(balls, pairs, law, dt)`` implements
     Eq. (1)–Eq. (10) for every pair of the half list (``pairs``: the
-    :class:`~granular.contact.state.PairArrays` of a
+    ``PairArrays`` of a
     :class:`~granular.contact.state.BallContacts`). ``pairs.force[p]`` is the force on
     the other ball ``j`` (the owner ``i`` gets minus it) and ``pairs.torque_other[p]`` the
     moment on ``j``; the owner's own sums over its pairs go straight to
@@ -111,7 +111,7 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False):
     neighbouring facet (a seam, edge or vertex) and is dropped, so a mesh never doubles a
     force. History moves with the contact when it passes from one facet to the next.
 
-    ``contacts`` are the :class:`~granular.contact.state.FacetArrays` of a
+    ``contacts`` are the ``FacetArrays`` of a
     :class:`~granular.contact.state.FacetContacts`: ``history[c]`` holds the law's columns
     and a was-active flag (last column); ``force[c]`` is the force on the ball. ``walls``
     is ``(facets, facet_wall, wall_velocity)``. Returns strain, slip and dashpot energies
