@@ -127,8 +127,8 @@ class Simulation:
             # The forces of t = 0 for the first half kick, with dt = 0: a contact present
             # at t = 0 gets no shear increment and no loss is booked for a step not run.
             self.contact_forces(dt=0.0)
-            self.motion.gather(self.balls.arrays(), self.gravity, self.ball_contacts.arrays,
-                               self.facet_contacts.arrays)
+            self.motion.gather(self.balls.arrays(), self.gravity, self.ball_contacts.packed,
+                               self.facet_contacts.packed)
         self.check_overlap()
         self.motion.next_step = self.motion.step_bound(self.balls, self.dt)
         self.ledger.start(self.balls)
@@ -163,8 +163,8 @@ class Simulation:
                     self.dt if dt is None else dt, self.ledger)
 
     def complete_velocities(self):
-        self.motion.complete(self.balls, self.gravity, self.ball_contacts.arrays,
-                             self.facet_contacts.arrays, self.dt, self.ledger)
+        self.motion.complete(self.balls, self.gravity, self.ball_contacts.packed,
+                             self.facet_contacts.packed, self.dt, self.ledger)
 
     def check_overlap(self):
         check_overlap(self.forces.worst_overlap, self.max_overlap, self.time)

@@ -64,10 +64,19 @@ class Balls:
         return self.torque_angular[:, 0] if self.dim == 2 else self.torque_angular
 
     def arrays(self):
-        """The state as a :data:`BallArrays` record for the kernels (``omega`` and
-        ``torque`` as (n, 1) arrays in 2D)."""
-        return BallArrays(self.pos, self.vel, self.angular, self.radius, self.mass,
-                          self.inertia, self.fixed, self.force, self.torque_angular)
+        """The state as the kernels take it: a plain tuple in :data:`BallArrays` order
+        (``omega`` and ``torque`` as (n, 1) arrays in 2D). Made again only when an array
+        was replaced (a plain tuple: numba types it faster than a named one)."""
+        packed = self.__dict__.get("_arrays")
+        if packed is None:
+            packed = (self.pos, self.vel, self.angular, self.radius, self.mass, self.inertia,
+                      self.fixed, self.force, self.torque_angular)
+            self.__dict__["_arrays"] = packed
+        return packed
+
+    def __setattr__(self, name, value):
+        self.__dict__.pop("_arrays", None)            # an array replaced: pack again
+        super().__setattr__(name, value)
 
     def _update_mass(self):
         self.mass = self.density * _vec.ball_volume(self.radius, self.dim)

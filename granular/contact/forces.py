@@ -27,7 +27,7 @@ SEAM_TOLERANCE = 1e-6
 
 
 @functools.lru_cache(maxsize=None)
-def ball_ball_kernel(dim, friction, rotation, rolling=False):
+def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1):
     """Compiled ball-ball force kernel for one dimension and feature set.
 
     ``strain, e_slip, e_dash, worst = kernel(balls, pairs, law, dt)`` implements
@@ -39,7 +39,8 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
     ``pairs.own_force[i]``/``own_torque[i]`` (one thread owns row i, so no races, and the
     gather reads one row instead of a pair list). Returns the contact strain energy [J],
     the energy lost to slip and dashpots in this step [J] and the largest overlap ratio
-    delta / min(R_i, R_j).
+    delta / min(R_i, R_j). ``width`` is the law's number of history columns (a constant
+    the compiler unrolls; -1: read it from the array).
     """
     rolling = rolling and rotation and friction
     features = (dim, friction, rotation, rolling)
@@ -49,7 +50,7 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
         pos, vel, omega, radius, mass, inertia, _, force_now, torque_now = balls
         bodies = (mass, inertia, force_now, torque_now)
         row_start, pair_j, history, pair_force, torque_j, own_force, own_torque, _, _ = pairs
-        width = history.shape[1]
+        columns = width if width >= 0 else history.shape[1]
         n = pos.shape[0]
         strain = 0.0
         e_slip = 0.0
@@ -68,7 +69,7 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
                 dist2 = V.dot(d, d)
                 if dist2 >= reach * reach:                   # apart: no force, no history
                     V.store(pair_force, p, V.ZERO, dim)
-                    for k in range(width):
+                    for k in range(columns):
                         history[p, k] = 0.0
                     if rotation:
                         V.store_angular(torque_j, p, V.ZERO, dim)
@@ -101,7 +102,7 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False):
 
 
 @functools.lru_cache(maxsize=None)
-def ball_facet_kernel(dim, friction, rotation, rolling=False):
+def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1):
     """Compiled ball-facet force kernel (walls are body 2, the ball body 1).
 
     ``strain, e_slip, e_dash, power, worst = kernel(balls, contacts, walls, law, dt)``.
@@ -116,6 +117,7 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False):
     and a was-active flag (last column); ``force[c]`` is the force on the ball. ``walls``
     is ``(facets, facet_wall, wall_velocity)``. Returns strain, slip and dashpot energies
     [J], the power of the walls on the balls [W] and the worst overlap ratio delta / R.
+    ``width`` is the law's number of history columns, as for :func:`ball_ball_kernel`.
     """
     rolling = rolling and rotation and friction
     features = (dim, friction, rotation, rolling)
@@ -128,7 +130,7 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False):
             contacts
         facets, facet_wall, wall_vel = walls
         n = pos.shape[0]
-        flag = history.shape[1] - 1
+        flag = width if width >= 0 else history.shape[1] - 1
         strain = 0.0
         e_slip = 0.0
         e_dash = 0.0
@@ -221,8 +223,9 @@ class ContactForces:
 
     def __init__(self, dim, law, rotation):
         rolling = law.rolling and rotation
-        self.ball_ball = ball_ball_kernel(dim, law.friction, rotation, rolling)
-        self.ball_facet = ball_facet_kernel(dim, law.friction, rotation, rolling)
+        width = sum(w for _, w in law.history_columns(dim))
+        self.ball_ball = ball_ball_kernel(dim, law.friction, rotation, rolling, width)
+        self.ball_facet = ball_facet_kernel(dim, law.friction, rotation, rolling, width)
         self.record = law.params()
         #: The largest overlap / smaller radius of the last evaluation.
         self.worst_overlap = 0.0
@@ -231,12 +234,12 @@ class ContactForces:
         """F(x) of every contact at the balls' current positions; returns nothing, the
         forces are in the contacts' arrays."""
         arrays = balls.arrays()
-        strain, slip, dash, worst = self.ball_ball(arrays, ball_contacts.arrays, self.record,
+        strain, slip, dash, worst = self.ball_ball(arrays, ball_contacts.packed, self.record,
                                                    dt)
         power = 0.0
         if walls.n_facets:
             s2, sl2, d2, power, worst2 = self.ball_facet(
-                arrays, facet_contacts.arrays, walls.arrays(), self.record, dt)
+                arrays, facet_contacts.packed, walls.arrays(), self.record, dt)
             strain += s2
             slip += sl2
             dash += d2

@@ -84,7 +84,20 @@ def _owners(row_start):
     return np.repeat(np.arange(row_start.shape[0] - 1), np.diff(row_start))
 
 
-class BallContacts:
+class _ContactState:
+    """What both kinds share: ``arrays``, the named record, and ``packed``, the same
+    arrays as a plain tuple for the kernels (numba types a plain tuple of arrays in
+    about half the time of a named one: measured 0.8 against 1.6 us a call)."""
+
+    arrays = property(lambda self: self._arrays)
+
+    @arrays.setter
+    def arrays(self, value):
+        self._arrays = value
+        self.packed = None if value is None else tuple(value)
+
+
+class BallContacts(_ContactState):
     """Ball-ball contacts: a CSR half list of candidate pairs, buffers and history.
 
     Parameters
@@ -154,7 +167,7 @@ class BallContacts:
                            {k: a.history[:, s] for k, s in self.columns.items()})
 
 
-class FacetContacts:
+class FacetContacts(_ContactState):
     """Ball-facet contacts: candidate facets of each ball, buffers and history.
 
     The history slab has the law's columns and one more, the was-active flag that lets a
