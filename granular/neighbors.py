@@ -105,9 +105,12 @@ def _owns(i, j, radius):
 
 
 @pjit
-def _scan_pairs(pos, radius, skin, cell, counts, bits, cell_of, cell_start, cell_balls,
-                row_start, pair_j, fill):
-    """Count (fill=False) or write (fill=True) the pairs owned by each ball."""
+def _scan_pairs(pos, radius, skin, grid, row_start, pair_j, fill):
+    """Count (fill=False) or write (fill=True) the pairs owned by each ball.
+
+    ``grid`` = (cell, counts, bits, cell_of, cell_start, cell_balls) of :func:`_bin_balls`.
+    """
+    cell, counts, bits, cell_of, cell_start, cell_balls = grid
     n, dim = pos.shape
     for i in prange(n):
         c = cell_of[i]
@@ -185,12 +188,11 @@ def ball_pairs(pos, radius, skin, cell=None):
     cell_of, cell_start, cell_balls = _bin_balls(pos, lo, cell, counts, bits)
     row_start = np.zeros(n + 1, dtype=np.int64)
     dummy = np.zeros(0, dtype=np.int32)
-    _scan_pairs(pos, radius, skin, cell, counts, bits, cell_of, cell_start, cell_balls,
-                row_start, dummy, False)
+    grid = (cell, counts, bits, cell_of, cell_start, cell_balls)
+    _scan_pairs(pos, radius, skin, grid, row_start, dummy, False)
     np.cumsum(row_start, out=row_start)
     pair_j = np.empty(row_start[-1], dtype=np.int32)
-    _scan_pairs(pos, radius, skin, cell, counts, bits, cell_of, cell_start, cell_balls,
-                row_start, pair_j, True)
+    _scan_pairs(pos, radius, skin, grid, row_start, pair_j, True)
     other_start, other_pair = _transpose(n, pair_j)
     return row_start, pair_j, other_start, other_pair
 

@@ -82,7 +82,7 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1):
                 v_j = V.load(vel, j, dim)
                 w_j = V.load_angular(omega, j, dim) if rotation else V.ZERO
                 force, m_i, m_j, e_strain, slip, dash = resolve(
-                    law, history, p, p, normal, delta, (arm_i, arm_j),
+                    law, (history, p, p), (normal, delta, (arm_i, arm_j)),
                     (i, v_i, w_i, radius[i]), (j, v_j, w_j, radius[j]), bodies, dt, features)
                 V.store(pair_force, p, force, dim)           # Eq. (10): +F on j, -F on i
                 f_own = V.sub(f_own, force)
@@ -187,7 +187,7 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1):
                             src = s
                             break
                 force, m_ball, _, e_strain, slip, dash = resolve(
-                    law, history, src, c, normal, delta, (arm, 0.0), (i, v, w, r),
+                    law, (history, src, c), (normal, delta, (arm, 0.0)), (i, v, w, r),
                     (-1, v_wall, V.ZERO, -1.0), bodies, dt, features)
                 on_ball = V.scale(force, -1.0)               # Eq. (10): the wall gets +F
                 V.store(wall_force, c, on_ball, dim)

@@ -233,20 +233,22 @@ def stiffness(r1, r2, law, dim):
 
 
 @inline
-def linear_law(normal, delta, v_rel, shear, kn, ks, m_eff, law, dt, friction, v_sync):
+def linear_law(c, shear, kn, ks, law, dt, friction):
     """Force on body 2 of a contact, and the contact's new shear spring force.
 
-    Implements Eq. (4)–Eq. (9). ``normal`` points from body 1 to body 2, ``delta > 0`` is the
-    overlap (Eq. (2)), ``v_rel`` the velocity of body 2 relative to body 1 at the contact
-    point (at the half step, as in PFC's leapfrog), ``shear`` the shear spring force stored
-    at the previous step (3-vectors). ``v_sync`` is ``v_rel`` estimated at the force's own
-    time; it only books the dashpot's dissipation (power F_d . v), which stays second-order
-    accurate that way.
+    Implements Eq. (4)–Eq. (9) on the :class:`~granular.contact.sequence.Contact` ``c``:
+    ``c.normal`` points from body 1 to body 2, ``c.delta > 0`` is the overlap (Eq. (2)),
+    ``c.v_rel`` the velocity of body 2 relative to body 1 at the contact point (at the
+    half step, as in PFC's leapfrog), ``c.m_eff`` the effective mass; ``shear`` is the
+    shear spring force stored at the previous step (a 3-vector). ``c.v_sync`` is ``v_rel``
+    estimated at the force's own time; it only books the dashpot's dissipation (power
+    F_d . v), which stays second-order accurate that way.
 
     Returns ``(force, shear_new, fn_spring, e_slip, e_dashpot)``: the contact force on
     body 2 [N] (body 1 gets minus it, Eq. (10)), the updated shear spring force, the normal
     spring force, the energy lost to slip and to the dashpots in this step [J].
     """
+    normal, delta, v_rel, v_sync, m_eff = c.normal, c.delta, c.v_rel, c.v_sync, c.m_eff
     fn_spring = kn * delta                                  # Eq. (5), never tensile
     v_n = V.dot(v_rel, normal)
     fn_dash = 0.0
@@ -304,8 +306,7 @@ def linear_response(law, c, history, src, dst, dt, dim, friction, rotation, roll
     old = V.load(history, src, dim) if friction else V.ZERO
     if friction and rotation and dim == 3:
         old = twisted(old, c.normal, c.w_1, c.w_2, dt)
-    force, new, fn, e_slip, e_dash = linear_law(c.normal, c.delta, c.v_rel, old, kn, ks,
-                                                c.m_eff, law, dt, friction, c.v_sync)
+    force, new, fn, e_slip, e_dash = linear_law(c, old, kn, ks, law, dt, friction)
     e_strain = 0.5 * fn * c.delta                            # fn = kn delta
     if friction:
         V.store(history, dst, new, dim)

@@ -74,17 +74,20 @@ def synced_velocity(law, v_rel, normal, arms, one, two, bodies, dt, dim, rotatio
 
 
 @inline
-def resolve(law, history, src, dst, normal, delta, arms, one, two, bodies, dt, features):
+def resolve(law, slot, geometry, one, two, bodies, dt, features):
     """Force and moments of one contact: the sequence of this module's docstring.
 
-    ``arms`` = (arm_1, arm_2) (Eq. (3)); ``bodies`` = (mass, inertia, force_now,
-    torque_now) arrays; ``features`` = (dim, friction, rotation, rolling). The law reads
-    history row ``src`` and writes row ``dst``.
+    ``slot`` = (history, src, dst): the law reads history row ``src`` and writes row
+    ``dst``; ``geometry`` = (normal, delta, (arm_1, arm_2)) (Eq. (1)–Eq. (3));
+    ``bodies`` = (mass, inertia, force_now, torque_now) arrays; ``features`` = (dim,
+    friction, rotation, rolling).
 
     Returns ``(force on body 2, moment on body 1, moment on body 2, e_strain, e_slip,
     e_dash)``.
     """
     dim, friction, rotation, rolling = features
+    history, src, dst = slot
+    normal, delta, arms = geometry
     mass = bodies[0]
     i = one[0]
     j = two[0]
