@@ -23,6 +23,18 @@ def angular_dim(dim):
     return ANGULAR_DIM[dim]
 
 
+def angular_view(a, dim):
+    """An (n, 1) or (n, 3) angular array as users see it: (n,) about z in 2D (a view)."""
+    return a[:, 0] if dim == 2 else a
+
+
+def vertical(value, dim):
+    """A vector along the last (vertical) axis: (0, value) in 2D, (0, 0, value) in 3D."""
+    out = [0.0] * dim
+    out[-1] = float(value)
+    return tuple(out)
+
+
 def ball_volume(radius, dim):
     """Volume of a ball [m^3]: disc of unit thickness pi R^2 * 1 (2D), sphere 4/3 pi R^3 (3D)."""
     radius = np.asarray(radius, dtype=float)

@@ -56,12 +56,12 @@ class Balls:
     @property
     def omega(self):
         """Angular velocity [rad/s]: (n,) about z in 2D, (n, 3) in 3D (a writable view)."""
-        return self.angular[:, 0] if self.dim == 2 else self.angular
+        return _vec.angular_view(self.angular, self.dim)
 
     @property
     def torque(self):
         """Moment [N m]: (n,) in 2D, (n, 3) in 3D."""
-        return self.torque_angular[:, 0] if self.dim == 2 else self.torque_angular
+        return _vec.angular_view(self.torque_angular, self.dim)
 
     def arrays(self):
         """The state as the kernels take it: a plain tuple in :data:`BallArrays` order
@@ -175,7 +175,7 @@ class Scene:
             raise InputError(f"Scene: dim={dim!r} must be 2 (discs) or 3 (spheres).")
         self.dim = int(dim)
         if gravity is None:
-            gravity = (0.0, -9.81) if dim == 2 else (0.0, 0.0, -9.81)
+            gravity = _vec.vertical(-9.81, dim)
         g = np.asarray(gravity, dtype=float)
         if g.shape != (dim,) or not np.all(np.isfinite(g)):
             raise InputError(f"Scene: gravity must be {dim} finite numbers [m/s^2] for "
