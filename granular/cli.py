@@ -106,9 +106,7 @@ def float_list(text):
     return [float(x) for x in str(text).split(",")]
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(prog="granular", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
+def _add_demo(sub):
     d = sub.add_parser("demo", help="pour balls into a box, print the energy ledger, save a figure")
     d.add_argument("--dim", type=int, choices=(2, 3), default=2)
     d.add_argument("--n", type=int, default=800, help="number of balls")
@@ -117,6 +115,9 @@ def main(argv=None):
     d.add_argument("--plot", default="demo.png", help="figure file ('' for none)")
     d.add_argument("--quiet", action="store_true", help="no progress bar")
     d.set_defaults(func=_demo)
+
+
+def _add_collapse(sub):
     from .tools.collapse import DEFAULT_RESTITUTION, DEFAULT_RR_FRIC
     c = sub.add_parser("collapse", help="the paper's column collapse (Tables 2-5), measured "
                        "and compared with PFC and the experiment")
@@ -142,6 +143,9 @@ def main(argv=None):
     c.add_argument("--plot", default="collapse.png", help="figure file ('' for none)")
     c.add_argument("--quiet", action="store_true")
     c.set_defaults(func=_collapse)
+
+
+def _add_calibrate(sub):
     k = sub.add_parser("calibrate", help="sweep friction, rolling resistance and damping over "
                        "cases 1-4 against the laboratory tests (Table 4)")
     k.add_argument("--dim", type=int, default=2, choices=(2, 3))
@@ -157,6 +161,9 @@ def main(argv=None):
                    "'serial' to run here one job after another")
     k.add_argument("--json", default=None)
     k.set_defaults(func=_calibrate)
+
+
+def _add_bench(sub):
     b = sub.add_parser("bench", help="particle-steps per second, compile times, memory")
     b.add_argument("--n", type=int, default=10000, help="balls per pile")
     b.add_argument("--steps", type=int, default=300, help="steps per timed run")
@@ -182,6 +189,9 @@ def main(argv=None):
     b.add_argument("--plot", default="accuracy_fronts.png",
                    help="--accuracy: figure of the deposit fronts ('' for none)")
     b.set_defaults(func=_bench)
+
+
+def _add_export(sub):
     x = sub.add_parser("export", help="write a case's 3D scene as a LIGGGHTS 3.8 deck")
     x.add_argument("--liggghts", required=True, metavar="DIR", help="folder for the deck")
     x.add_argument("--case", type=int, default=1, choices=range(1, 7))
@@ -194,7 +204,19 @@ def main(argv=None):
     x.add_argument("--baffle-speed", type=float, default=None,
                    help="lift baffle 1 at this speed [m/s] (default: instant withdrawal)")
     x.set_defaults(func=_export)
-    args = parser.parse_args(argv)
+
+
+def _build_parser():
+    """The ``granular`` argument parser: one sub-command per tool."""
+    parser = argparse.ArgumentParser(prog="granular", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+    for add_command in (_add_demo, _add_collapse, _add_calibrate, _add_bench, _add_export):
+        add_command(sub)
+    return parser
+
+
+def main(argv=None):
+    args = _build_parser().parse_args(argv)
     try:
         return args.func(args)
     except MissingExtraError as err:     # a tool's optional dependency: say which extra

@@ -369,14 +369,27 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
         sim = Simulation(scene, model, local_damping=local_damping, max_initial_overlap=0.5,
                          threads=threads, safety=safety, skin=skin)
     pos0 = sim.balls.pos.copy()
+    _withdraw_baffle(sim, info, float(scene.balls.radius.max()), baffle_speed)
+    if max_time is None:
+        max_time = time_cap(info["H"])
+    reason, history = _run_to_rest(sim, info, max_time, check_every, rest_energy, progress)
+    wall_s = _time.perf_counter() - t0
+    return sim, _collapse_result(sim, info, pos0, reason, wall_s, model, local_damping,
+                                 history)
+
+
+def _withdraw_baffle(sim, info, r_max, baffle_speed):
+    """Take baffle 1 out now, or (lifted at ``baffle_speed``) once it clears the column."""
     if not baffle_speed:
         sim.remove_wall(1)                                   # instant withdrawal
     else:
-        lift_time = baffle_clear_time(info["H"], float(scene.balls.radius.max()),
-                                      baffle_speed)
+        lift_time = baffle_clear_time(info["H"], r_max, baffle_speed)
         sim.at(lift_time, lambda s: s.remove_wall(1))
-    if max_time is None:
-        max_time = time_cap(info["H"])
+
+
+def _run_to_rest(sim, info, max_time, check_every, rest_energy, progress):
+    """Run in chunks of ``check_every`` [s] until the deposit rests or ``max_time``;
+    returns the end reason and the energy rows recorded after each chunk."""
     reason = "time cap"
     history = [_energy_row(sim)]
     bar = None
@@ -398,21 +411,33 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
     finally:
         if bar is not None:
             bar.close()
-    wall_s = _time.perf_counter() - t0
+    return reason, history
+
+
+def _centre_of_mass(pos, mass):
+    return (pos * mass[:, None]).sum(0) / mass.sum()
+
+
+def _collapse_result(sim, info, pos0, reason, wall_s, model, local_damping, history):
+    """The deposit's measurements, ``info`` and the run's statistics, as one dict.
+
+    The centre-of-mass drop and the displacements need the balls of the start: they are
+    None once balls have left the scene.
+    """
     result = measure_deposit(sim, info)
     e = sim.energy()
-    com0 = (pos0 * sim.balls.mass[:, None]).sum(0) / sim.balls.mass.sum() \
-        if len(pos0) == len(sim.balls) else None
-    com = (sim.balls.pos * sim.balls.mass[:, None]).sum(0) / sim.balls.mass.sum()
+    same_balls = len(pos0) == len(sim.balls)
+    com0 = _centre_of_mass(pos0, sim.balls.mass) if same_balls else None
+    com = _centre_of_mass(sim.balls.pos, sim.balls.mass)
     result.update(info)
     result.update(dict(end=reason, sim_time_s=sim.time, steps=sim.steps, dt_s=sim.dt,
                        wall_s=wall_s, energy_residual=e["residual_relative"], energy=e,
                        com_drop_mm=1e3 * float(com0[-1] - com[-1]) if com0 is not None else None,
                        displacement=np.linalg.norm(sim.balls.pos - pos0, axis=1)
-                       if len(pos0) == len(sim.balls) else None,
+                       if same_balls else None,
                        model=repr(model), local_damping=local_damping,
                        energy_history=history))
-    return sim, result
+    return result
 
 
 #: Columns of ``result['energy_history']`` rows [s, J ...].

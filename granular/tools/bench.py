@@ -181,60 +181,93 @@ def run_bench(n=10000, steps=300, repeats=3, dims=(2, 3), threads=(1, 2),
          f"{numba.config.THREADING_LAYER}")
     out = {}
     if compile_times:
-        st = out["startup"] = startup_times()
-        for label in ("cold", "cached"):
-            imp, t2, t3 = st[label]
-            echo(f"  start ({label:6s}): import {imp:5.2f} s, first 2D run {t2:6.2f} s, "
-                 f"first 3D run {t3:6.2f} s")
+        out["startup"] = _timed_startup(echo)
     for dim in dims:
-        t = time.perf_counter()
-        sim = settled(dim, n)
-        settle_s = time.perf_counter() - t
-        n_pairs = len(sim.contacts.ball_ball)
-        echo(f"\n{dim}D settled pile: {len(sim.balls)} balls, {n_pairs} candidate pairs, "
-             f"dt {sim.dt:.3g} s, settled in {settle_s:.1f} s ({sim.steps} steps)")
-        rates = {t: [] for t in threads}
-        for _ in range(repeats):
-            for th in threads:
-                rates[th].append(rate(sim, steps, th))
-        base = statistics.median(rates[threads[0]])
-        for th in threads:
-            med = statistics.median(rates[th])
-            echo(f"  threads {th}: median {med:.3g} particle-steps/s "
-                 f"(runs {', '.join(f'{r:.3g}' for r in rates[th])}); "
-                 f"x{med / base:.2f} vs {threads[0]} thread(s)")
-        tracemalloc.start()
-        sim.run(steps=20)
-        sim.rebuild_neighbours()
-        _, peak = tracemalloc.get_traced_memory()
-        tracemalloc.stop()
-        state = sum(getattr(sim.balls, k).nbytes for k in ("pos", "vel", "angular", "radius",
-                                                            "density", "mass", "inertia",
-                                                            "force", "torque_angular"))
-        arrays = state + sum(a.nbytes for a in sim.ball_contacts.arrays)
-        echo(f"  memory: {arrays / len(sim.balls):.0f} bytes/ball in state and pair arrays, "
-             f"peak {peak / len(sim.balls):.0f} bytes/ball allocated during a rebuild")
-        out[dim] = dict(balls=len(sim.balls), pairs=n_pairs, rates=rates,
-                        bytes_per_ball=arrays / len(sim.balls),
-                        peak_bytes_per_ball=peak / len(sim.balls))
-        if features:
-            th = max(threads)
-            variants = [
-                ("full (friction, rotation, walls)", clone(sim)),
-                ("no rotation", clone(sim, rotation=False)),
-                ("frictionless (no shear history)",
-                 clone(sim, model=LinearModel(emod=1e6, kratio=1.0, fric=0.0))),
-                ("no gravity, walls kept", clone(sim, gravity=False)),
-                ("no gravity, no walls (no facet search)", clone(sim, walls=False, gravity=False)),
-            ]
-            med = {}
-            for _ in range(repeats):
-                for name, v in variants:
-                    med.setdefault(name, []).append(rate(v, steps, th))
-            full = statistics.median(med[variants[0][0]])
-            echo(f"  only what the scene needs ({th} threads, same pile):")
-            for name, _ in variants:
-                m = statistics.median(med[name])
-                echo(f"    {name:40s} {m:.3g} particle-steps/s  x{m / full:.2f}")
-            out[dim]["features"] = med
+        out[dim] = _bench_pile(dim, n, steps, repeats, threads, features, echo)
     return out
+
+
+def _timed_startup(echo):
+    """:func:`startup_times`, with a report line for the cold and the cached start."""
+    st = startup_times()
+    for label in ("cold", "cached"):
+        imp, t2, t3 = st[label]
+        echo(f"  start ({label:6s}): import {imp:5.2f} s, first 2D run {t2:6.2f} s, "
+             f"first 3D run {t3:6.2f} s")
+    return st
+
+
+def _bench_pile(dim, n, steps, repeats, threads, features, echo):
+    """:func:`run_bench`'s figures for one dimension: a settled pile's rates at each
+    thread count, its memory, and (with ``features``) the feature table."""
+    t = time.perf_counter()
+    sim = settled(dim, n)
+    settle_s = time.perf_counter() - t
+    n_pairs = len(sim.contacts.ball_ball)
+    echo(f"\n{dim}D settled pile: {len(sim.balls)} balls, {n_pairs} candidate pairs, "
+         f"dt {sim.dt:.3g} s, settled in {settle_s:.1f} s ({sim.steps} steps)")
+    rates = _thread_rates(sim, steps, repeats, threads, echo)
+    arrays, peak = _memory_per_ball(sim, echo)
+    out = dict(balls=len(sim.balls), pairs=n_pairs, rates=rates,
+               bytes_per_ball=arrays, peak_bytes_per_ball=peak)
+    if features:
+        out["features"] = _feature_rates(sim, steps, repeats, max(threads), echo)
+    return out
+
+
+def _thread_rates(sim, steps, repeats, threads, echo):
+    """Particle-steps/s of each run at each thread count (alternated within a repeat)."""
+    rates = {t: [] for t in threads}
+    for _ in range(repeats):
+        for th in threads:
+            rates[th].append(rate(sim, steps, th))
+    base = statistics.median(rates[threads[0]])
+    for th in threads:
+        med = statistics.median(rates[th])
+        echo(f"  threads {th}: median {med:.3g} particle-steps/s "
+             f"(runs {', '.join(f'{r:.3g}' for r in rates[th])}); "
+             f"x{med / base:.2f} vs {threads[0]} thread(s)")
+    return rates
+
+
+#: The ball arrays counted as a simulation's state by :func:`_memory_per_ball`.
+_STATE_ARRAYS = ("pos", "vel", "angular", "radius", "density", "mass", "inertia", "force",
+                 "torque_angular")
+
+
+def _memory_per_ball(sim, echo):
+    """Bytes per ball held in the state and pair arrays, and the peak allocated while the
+    neighbours are rebuilt."""
+    tracemalloc.start()
+    sim.run(steps=20)
+    sim.rebuild_neighbours()
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    state = sum(getattr(sim.balls, k).nbytes for k in _STATE_ARRAYS)
+    arrays = state + sum(a.nbytes for a in sim.ball_contacts.arrays)
+    echo(f"  memory: {arrays / len(sim.balls):.0f} bytes/ball in state and pair arrays, "
+         f"peak {peak / len(sim.balls):.0f} bytes/ball allocated during a rebuild")
+    return arrays / len(sim.balls), peak / len(sim.balls)
+
+
+def _feature_rates(sim, steps, repeats, th, echo):
+    """Rates of the same pile with one feature after another switched off, at ``th``
+    threads: name -> particle-steps/s of each run."""
+    variants = [
+        ("full (friction, rotation, walls)", clone(sim)),
+        ("no rotation", clone(sim, rotation=False)),
+        ("frictionless (no shear history)",
+         clone(sim, model=LinearModel(emod=1e6, kratio=1.0, fric=0.0))),
+        ("no gravity, walls kept", clone(sim, gravity=False)),
+        ("no gravity, no walls (no facet search)", clone(sim, walls=False, gravity=False)),
+    ]
+    med = {}
+    for _ in range(repeats):
+        for name, v in variants:
+            med.setdefault(name, []).append(rate(v, steps, th))
+    full = statistics.median(med[variants[0][0]])
+    echo(f"  only what the scene needs ({th} threads, same pile):")
+    for name, _ in variants:
+        m = statistics.median(med[name])
+        echo(f"    {name:40s} {m:.3g} particle-steps/s  x{m / full:.2f}")
+    return med

@@ -133,18 +133,43 @@ def run_vs_liggghts(case=1, scale=1.0, seed=0, steps=300, repeats=3, cores=(1, 2
     model = default_model(**CALIBRATED)
     work = tempfile.mkdtemp(prefix="granular-vs-liggghts-")
     t = time.perf_counter()
-    decks = {}
-    for p in cores:
-        decks[p], scene, info = liggghts.collapse_deck(
-            os.path.join(work, f"np{p}"), case=case, scale=scale, seed=seed,
-            model=model, steps=steps, processors=f"1 {p} 1")
+    decks, scene = _column_decks(work, cores, case, scale, seed, model, steps)
     echo(f"granular bench --vs-liggghts: case {case} column, {len(scene.balls)} "
          f"spheres (seed {seed}, radii x{scale:g}), {steps} steps after "
          f"baffle 1 is withdrawn; column ready in {time.perf_counter() - t:.0f} s")
+    _warm_up(exe, decks, scene, model, cores, echo)
+    ours, theirs = _alternate_runs(exe, decks, scene, model, steps, repeats, cores)
+    _echo_rate_table(ours, theirs, cores, echo)
+    out = dict(balls=len(scene.balls), ours=ours, theirs=theirs)
+    if full:
+        out["deposits"] = full_collapse(exe, case, scale, seeds, model, max(cores), work,
+                                        echo=echo)
+    shutil.rmtree(work, ignore_errors=True)
+    return out
+
+
+def _column_decks(work, cores, case, scale, seed, model, steps):
+    """One deck of the column per core count (its MPI grid split along y), in
+    ``work/np<cores>``; returns ``({cores: deck path}, the column's scene)``."""
+    decks = {}
+    for p in cores:
+        decks[p], scene, _ = liggghts.collapse_deck(
+            os.path.join(work, f"np{p}"), case=case, scale=scale, seed=seed,
+            model=model, steps=steps, processors=f"1 {p} 1")
+    return decks, scene
+
+
+def _warm_up(exe, decks, scene, model, cores, echo):
+    """Compile our kernels on the column, then say both engines' settings."""
     sim = _our_simulation(scene, model, max(cores))
     sim.run(steps=3)                                 # compile (or load the cache)
     echo(f"  dt {sim.dt:.3g} s, skin {sim.skin * 1e3:.2f} mm, model {model!r}")
     echo(f"  LIGGGHTS: {exe} ({deck_note(decks[cores[0]])})")
+
+
+def _alternate_runs(exe, decks, scene, model, steps, repeats, cores):
+    """Particle-steps per second of each run, granular and LIGGGHTS in turn at each core
+    count; returns ``(ours, theirs)``, each cores -> [runs]."""
     ours = {p: [] for p in cores}
     theirs = {p: [] for p in cores}
     for _ in range(repeats):
@@ -152,6 +177,11 @@ def run_vs_liggghts(case=1, scale=1.0, seed=0, steps=300, repeats=3, cores=(1, 2
             ours[p].append(our_rate(scene, model, steps, p)[0])
             seconds, _ = run_liggghts(exe, decks[p], p)
             theirs[p].append(len(scene.balls) * steps / seconds)
+    return ours, theirs
+
+
+def _echo_rate_table(ours, theirs, cores, echo):
+    """The medians and the runs of both engines, one row per core count."""
     echo(f"\n  {'cores':>5s}  {'granular p-steps/s':>19s}  {'LIGGGHTS p-steps/s':>19s}  "
          f"{'ratio':>6s}   runs (granular | LIGGGHTS)")
     for p in cores:
@@ -159,12 +189,6 @@ def run_vs_liggghts(case=1, scale=1.0, seed=0, steps=300, repeats=3, cores=(1, 2
         echo(f"  {p:5d}  {a:19.3g}  {b:19.3g}  {a / b:6.2f}   "
              f"{', '.join(f'{x:.3g}' for x in ours[p])} | "
              f"{', '.join(f'{x:.3g}' for x in theirs[p])}")
-    out = dict(balls=len(scene.balls), ours=ours, theirs=theirs)
-    if full:
-        out["deposits"] = full_collapse(exe, case, scale, seeds, model, max(cores), work,
-                                        echo=echo)
-    shutil.rmtree(work, ignore_errors=True)
-    return out
 
 
 def deck_note(deck):

@@ -63,19 +63,28 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
     result : dict
         What :func:`granular.scenes.collapse.run_collapse` returns.
     """
-    model = default_model(rr_fric=rr_fric, restitution=restitution)
-    if fric is not None:
-        model = model.replace(fric=float(fric))
-    sim, result = run_collapse(case=case, dim=dim, scale=scale,
-                               length=None if length_mm is None else length_mm / 1e3,
-                               height=None if height_mm is None else height_mm / 1e3,
-                               seed=seed, model=model, local_damping=local_damping,
-                               baffle_speed=baffle_speed, max_time=max_time,
-                               progress=progress, threads=threads)
+    model = _job_model(rr_fric, restitution, fric)
+    sim, result = run_collapse(case=case, dim=dim, scale=scale, length=_metres(length_mm),
+                               height=_metres(height_mm), seed=seed, model=model,
+                               local_damping=local_damping, baffle_speed=baffle_speed,
+                               max_time=max_time, progress=progress, threads=threads)
     if json_path:
         with open(json_path, "w") as f:
             json.dump(json_record(result), f, indent=2)
     return sim, result
+
+
+def _job_model(rr_fric, restitution, fric):
+    """Table 1's linear model with the job's rolling resistance, restitution and (when
+    given) friction."""
+    model = default_model(rr_fric=rr_fric, restitution=restitution)
+    if fric is not None:
+        model = model.replace(fric=float(fric))
+    return model
+
+
+def _metres(mm):
+    return None if mm is None else mm / 1e3
 
 
 def collapse_summary(result):

@@ -150,6 +150,30 @@ def write_deck(scene, model, directory, *, dt=None, steps=None, time=None, skin=
     if dt is None:
         dt = safety * critical_timestep(b, model, 3, has_walls=bool(scene.walls),
                                         rotation=scene.rotation)
+    steps = _run_length(steps, time, dt)
+    skin = 0.1 * float(b.radius.min()) if skin is None else float(skin)
+    _write_data_and_meshes(scene, directory, name)
+    props = contact_properties(scene, model)
+    gran, options = _pair_model(model)
+    lines = (_header_lines(scene, model, name, props["kn_range"])
+             + _setup_lines(name, processors, skin)
+             + _material_lines(model, props)
+             + [f"pair_style gran {gran}{options}", "pair_coeff * *", f"timestep {dt:.10g}"]
+             + _gravity_lines(scene.gravity)
+             + _wall_lines(scene, gran)
+             + _ball_lines(scene, thermo_every)
+             + _dump_lines(name, dump_every)
+             + _run_segments(scene, dt, steps, gran)
+             + [f"write_dump all custom dump/{name}.final.liggghts {_DUMP_NAMES} "
+                f"modify sort id format {_DUMP_FORMAT}"])
+    deck = os.path.join(directory, f"in.{name}")
+    with open(deck, "w") as f:
+        f.write("\n".join(lines) + "\n")
+    return deck
+
+
+def _run_length(steps, time, dt):
+    """The run's steps, from ``steps`` or simulated ``time`` [s] (exactly one given)."""
     if (steps is None) == (time is None):
         raise InputError("write_deck: give exactly one of steps= or time= [s].")
     if steps is None:
@@ -157,31 +181,43 @@ def write_deck(scene, model, directory, *, dt=None, steps=None, time=None, skin=
     steps = int(steps)
     if steps < 1:
         raise InputError(f"write_deck: steps={steps} must be at least 1.")
-    skin = 0.1 * float(b.radius.min()) if skin is None else float(skin)
+    return steps
+
+
+def _write_data_and_meshes(scene, directory, name):
+    """The deck's data file of the balls and one STL mesh per wall."""
     os.makedirs(os.path.join(directory, "meshes"), exist_ok=True)
     os.makedirs(os.path.join(directory, "dump"), exist_ok=True)
-
-    data = os.path.join(directory, f"data.{name}")
-    _write_data(data, scene)
+    _write_data(os.path.join(directory, f"data.{name}"), scene)
     for i, w in enumerate(scene.walls):
         write_stl(os.path.join(directory, "meshes", f"{_wall_id(i)}.stl"), w.facets)
 
-    props = contact_properties(scene, model)
+
+def _pair_model(model):
+    """``(gran, options)``: the ``model hooke/stiffness ...`` words that the pair style and
+    the wall fix share, and the pair style's own options."""
     tangential = "tangential history" if model.friction else "tangential no_history"
     rolling = " rolling_friction epsd2" if model.rolling else ""
     options = " tangential_damping " + ("on" if model.dp_sratio > 0 else "off")
     if model.dp_mode in (1, 3):
         options += " limitForce on"
-    gran = f"model hooke/stiffness {tangential}{rolling}"
-    g = np.asarray(scene.gravity, dtype=float)
-    g_mag = float(np.linalg.norm(g))
-    kn_lo, kn_hi = props["kn_range"]
-    lines = [
-        f"# LIGGGHTS 3.8 deck written by granular from a {len(b)}-ball scene.",
+    return f"model hooke/stiffness {tangential}{rolling}", options
+
+
+def _header_lines(scene, model, name, kn_range):
+    kn_lo, kn_hi = kn_range
+    return [
+        f"# LIGGGHTS 3.8 deck written by granular from a {len(scene.balls)}-ball scene.",
         "# Run: liggghts -in in.%s   (or mpirun -np P liggghts -in in.%s)" % (name, name),
         f"# Linear model: {model!r}",
         f"# kn at the mean radius; over the radii present our kn spans x{kn_lo:.3f}..x"
         f"{kn_hi:.3f} of it (deformability rule), LIGGGHTS uses one value per type pair.",
+    ]
+
+
+def _setup_lines(name, processors, skin):
+    """Atom style, units, the MPI grid, the data file and the neighbour list."""
+    return [
         "atom_style granular",
         "atom_modify map array",
         "boundary f f f",
@@ -192,6 +228,12 @@ def write_deck(scene, model, directory, *, dt=None, steps=None, time=None, skin=
         f"read_data data.{name}",
         f"neighbor {skin:.10g} bin",
         "neigh_modify delay 0",
+    ]
+
+
+def _material_lines(model, props):
+    """The per type pair material values of :func:`contact_properties`."""
+    lines = [
         _matrix("kn", props["kn"]),
         _matrix("kt", props["kt"]),
         _matrix("gamman", props["gamman"]),
@@ -200,11 +242,21 @@ def write_deck(scene, model, directory, *, dt=None, steps=None, time=None, skin=
     ]
     if model.rolling:
         lines.append(_matrix("coefficientRollingFriction", props["rolling"]))
-    lines += [f"pair_style gran {gran}{options}", "pair_coeff * *",
-              f"timestep {dt:.10g}"]
+    return lines
+
+
+def _gravity_lines(gravity):
+    g = np.asarray(gravity, dtype=float)
+    g_mag = float(np.linalg.norm(g))
     if g_mag > 0:
         gv = " ".join(f"{v:.10g}" for v in g / g_mag)
-        lines.append(f"fix gravity all gravity {g_mag:.10g} vector {gv}")
+        return [f"fix gravity all gravity {g_mag:.10g} vector {gv}"]
+    return []
+
+
+def _wall_lines(scene, gran):
+    """A mesh per wall (moved at its constant velocity, if any) and the one wall fix."""
+    lines = []
     for i, w in enumerate(scene.walls):
         wid = _wall_id(i)
         lines.append(f"fix {wid}_mesh all mesh/surface file meshes/{wid}.stl type {WALL}")
@@ -212,26 +264,29 @@ def write_deck(scene, model, directory, *, dt=None, steps=None, time=None, skin=
         if np.any(v != 0.0):
             lines.append(f"fix {wid}_move all move/mesh mesh {wid}_mesh linear "
                          + " ".join(f"{c:.10g}" for c in v))
-    lines += _wall_fix(gran, range(len(scene.walls)))
-    lines.append(f"group mobile type {BALL}")
-    lines.append(("fix integrate mobile nve/sphere" if scene.rotation
-                  else "fix integrate mobile nve"))
-    lines += ["compute rke all erotate/sphere",
-              "thermo_style custom step atoms ke c_rke cpu",
-              f"thermo {int(thermo_every)}", "thermo_modify lost warn norm no"]
-    columns = " ".join(DUMP_COLUMNS)
-    # full precision (the default %g keeps 6 digits: a resting overlap would lose 1 %)
-    fmt = '"' + " ".join(["%d", "%d"] + ["%.15g"] * (len(DUMP_COLUMNS) - 2)) + '"'
-    if dump_every:
-        lines.append(f"dump balls all custom {int(dump_every)} dump/{name}.*.liggghts {columns}")
-        lines.append(f"dump_modify balls sort id format {fmt}")
-    lines += _run_segments(scene, dt, steps, gran)
-    lines.append(f"write_dump all custom dump/{name}.final.liggghts {columns} "
-                 f"modify sort id format {fmt}")
-    deck = os.path.join(directory, f"in.{name}")
-    with open(deck, "w") as f:
-        f.write("\n".join(lines) + "\n")
-    return deck
+    return lines + _wall_fix(gran, range(len(scene.walls)))
+
+
+def _ball_lines(scene, thermo_every):
+    """The integration of the free balls and the thermo output."""
+    return [f"group mobile type {BALL}",
+            ("fix integrate mobile nve/sphere" if scene.rotation
+             else "fix integrate mobile nve"),
+            "compute rke all erotate/sphere",
+            "thermo_style custom step atoms ke c_rke cpu",
+            f"thermo {int(thermo_every)}", "thermo_modify lost warn norm no"]
+
+
+_DUMP_NAMES = " ".join(DUMP_COLUMNS)
+# full precision (the default %g keeps 6 digits: a resting overlap would lose 1 %)
+_DUMP_FORMAT = '"' + " ".join(["%d", "%d"] + ["%.15g"] * (len(DUMP_COLUMNS) - 2)) + '"'
+
+
+def _dump_lines(name, dump_every):
+    if not dump_every:
+        return []
+    return [f"dump balls all custom {int(dump_every)} dump/{name}.*.liggghts {_DUMP_NAMES}",
+            f"dump_modify balls sort id format {_DUMP_FORMAT}"]
 
 
 def collapse_deck(directory, case=1, scale=1.0, seed=0, model=None, steps=None, time=None,
