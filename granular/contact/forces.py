@@ -27,7 +27,7 @@ SEAM_TOLERANCE = 1e-6
 
 
 @functools.lru_cache(maxsize=None)
-def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1):
+def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=True):
     """Compiled ball-ball force kernel for one dimension and feature set.
 
     ``strain, e_slip, e_dash, worst = kernel(balls, pairs, law, dt)`` implements
@@ -40,7 +40,8 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1):
     gather reads one row instead of a pair list). Returns the contact strain energy [J],
     the energy lost to slip and dashpots in this step [J] and the largest overlap ratio
     delta / min(R_i, R_j). ``width`` is the law's number of history columns (a constant
-    the compiler unrolls; -1: read it from the array).
+    the compiler unrolls; -1: read it from the array); ``damped=False`` compiles the
+    kernel without the synchronised velocity that books dashpot losses.
     """
     rolling = rolling and rotation and friction
     features = (dim, friction, rotation, rolling)
@@ -48,7 +49,7 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1):
     @pjit
     def ball_ball_forces(balls, pairs, law, dt):
         pos, vel, omega, radius, mass, inertia, _, force_now, torque_now = balls
-        bodies = (mass, inertia, force_now, torque_now)
+        bodies = (mass, inertia, force_now, torque_now) if damped else None
         row_start, pair_j, history, pair_force, torque_j, own_force, own_torque, _, _ = pairs
         columns = width if width >= 0 else history.shape[1]
         n = pos.shape[0]
@@ -83,7 +84,7 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1):
                 w_j = V.load_angular(omega, j, dim) if rotation else V.ZERO
                 force, m_i, m_j, e_strain, slip, dash = resolve(
                     law, (history, p, p), (normal, delta, (arm_i, arm_j)),
-                    (i, v_i, w_i, radius[i]), (j, v_j, w_j, radius[j]), bodies, dt, features)
+                    (i, v_i, w_i, radius[i]), (j, v_j, w_j, radius[j]), mass, bodies, dt, features)
                 V.store(pair_force, p, force, dim)           # Eq. (10): +F on j, -F on i
                 f_own = V.sub(f_own, force)
                 if rotation:
@@ -102,7 +103,7 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1):
 
 
 @functools.lru_cache(maxsize=None)
-def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1):
+def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1, damped=True):
     """Compiled ball-facet force kernel (walls are body 2, the ball body 1).
 
     ``strain, e_slip, e_dash, power, worst = kernel(balls, contacts, walls, law, dt)``.
@@ -125,7 +126,7 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1):
     @pjit
     def ball_facet_forces(balls, contacts, walls, law, dt):
         pos, vel, omega, radius, mass, inertia, _, force_now, torque_now = balls
-        bodies = (mass, inertia, force_now, torque_now)
+        bodies = (mass, inertia, force_now, torque_now) if damped else None
         wall_start, wall_facet, history, point, dist_of, accepted, wall_force, wall_torque = \
             contacts
         facets, facet_wall, wall_vel = walls
@@ -188,7 +189,7 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1):
                             break
                 force, m_ball, _, e_strain, slip, dash = resolve(
                     law, (history, src, c), (normal, delta, (arm, 0.0)), (i, v, w, r),
-                    (-1, v_wall, V.ZERO, -1.0), bodies, dt, features)
+                    (v_wall, V.ZERO, -1.0), mass, bodies, dt, features)
                 on_ball = V.scale(force, -1.0)               # Eq. (10): the wall gets +F
                 V.store(wall_force, c, on_ball, dim)
                 if rotation:
@@ -224,8 +225,10 @@ class ContactForces:
     def __init__(self, dim, law, rotation):
         rolling = law.rolling and rotation
         width = sum(w for _, w in law.history_columns(dim))
-        self.ball_ball = ball_ball_kernel(dim, law.friction, rotation, rolling, width)
-        self.ball_facet = ball_facet_kernel(dim, law.friction, rotation, rolling, width)
+        record = law.params()
+        damped = record.dp_nratio > 0.0 or record.dp_sratio > 0.0
+        self.ball_ball = ball_ball_kernel(dim, law.friction, rotation, rolling, width, damped)
+        self.ball_facet = ball_facet_kernel(dim, law.friction, rotation, rolling, width, damped)
         self.record = law.params()
         #: The largest overlap / smaller radius of the last evaluation.
         self.worst_overlap = 0.0

@@ -80,7 +80,7 @@ def register_response(record_class, response):
     """
     _RESPONSES[record_class] = response
 
-    @overload(respond)
+    @overload(respond, jit_options={"forceinline": True})
     def _respond(law, contact, history, src, dst, dt, dim, friction, rotation, rolling):
         if isinstance(law, types.BaseNamedTuple) and law.instance_class is record_class:
             return lambda law, contact, history, src, dst, dt, dim, friction, rotation, \

@@ -10,9 +10,10 @@ bodies, :func:`resolve` runs the steps that every contact takes, whatever its ki
    damping, tangential, rolling in that fixed order, Eq. (4)–Eq. (9));
 4. the moments of the contact force about both centres (Eq. (10)).
 
-A body is a tuple ``(index, v, w, r)`` of its index in the ball arrays, velocity, spin
-(3-vectors) and radius; a wall is body 2 with index -1, its velocity, no spin and
-``r = -1``.
+A ball is a tuple ``(index, v, w, r)`` of its index in the ball arrays, velocity, spin
+(3-vectors) and radius; a wall, always body 2, is ``(v, w, r)`` with no index (it has
+no mass), no spin and ``r = -1``. Which one body 2 is, is known when the kernel is
+compiled (``len(two)``), so the ball-facet kernel carries no ball-pair code.
 """
 from collections import namedtuple
 
@@ -54,8 +55,8 @@ def synced_velocity(law, v_rel, normal, arms, one, two, bodies, dt, dim, rotatio
     """v_rel estimated at the force's own time (half a step on), where a dashpot needs it."""
     if law.dp_sratio > 0.0:
         v_s1, w_s1 = synced(one[1], one[2], bodies, one[0], dt, dim, rotation)
-        if two[0] < 0:
-            v_s2, w_s2 = two[1], two[2]
+        if len(two) == 3:                                    # a wall
+            v_s2, w_s2 = two[0], two[1]
         else:
             v_s2, w_s2 = synced(two[1], two[2], bodies, two[0], dt, dim, rotation)
         return relative_velocity(v_s1, w_s1, v_s2, w_s2, normal, arms[0], arms[1])
@@ -63,10 +64,10 @@ def synced_velocity(law, v_rel, normal, arms, one, two, bodies, dt, dim, rotatio
         # only the normal part is needed, and spin adds nothing along n
         mass, _, force_now, _ = bodies
         i = one[0]
-        j = two[0]
-        if j < 0:
+        if len(two) == 3:                                    # a wall
             dv = V.scale(V.load(force_now, i, dim), -0.5 * dt / mass[i])
         else:
+            j = two[0]
             dv = V.sub(V.scale(V.load(force_now, j, dim), 0.5 * dt / mass[j]),
                        V.scale(V.load(force_now, i, dim), 0.5 * dt / mass[i]))
         return V.add(v_rel, V.scale(normal, V.dot(dv, normal)))
@@ -74,13 +75,15 @@ def synced_velocity(law, v_rel, normal, arms, one, two, bodies, dt, dim, rotatio
 
 
 @inline
-def resolve(law, slot, geometry, one, two, bodies, dt, features):
+def resolve(law, slot, geometry, one, two, masses, bodies, dt, features):
     """Force and moments of one contact: the sequence of this module's docstring.
 
     ``slot`` = (history, src, dst): the law reads history row ``src`` and writes row
-    ``dst``; ``geometry`` = (normal, delta, (arm_1, arm_2)) (Eq. (1)–Eq. (3));
-    ``bodies`` = (mass, inertia, force_now, torque_now) arrays; ``features`` = (dim,
-    friction, rotation, rolling).
+    ``dst``; ``geometry`` = (normal, delta, (arm_1, arm_2)) (Eq. (1)–Eq. (3)); ``one``,
+    ``two`` the bodies (see the module docstring); ``masses`` the balls' masses [kg];
+    ``bodies`` = (mass, inertia, force_now, torque_now) arrays for the synchronised
+    velocity, or None when the law has no dashpot (the kernel is then compiled without
+    it); ``features`` = (dim, friction, rotation, rolling).
 
     Returns ``(force on body 2, moment on body 1, moment on body 2, e_strain, e_slip,
     e_dash)``.
@@ -88,13 +91,18 @@ def resolve(law, slot, geometry, one, two, bodies, dt, features):
     dim, friction, rotation, rolling = features
     history, src, dst = slot
     normal, delta, arms = geometry
-    mass = bodies[0]
     i = one[0]
-    j = two[0]
-    v_rel = relative_velocity(one[1], one[2], two[1], two[2], normal, arms[0], arms[1])
-    v_sync = synced_velocity(law, v_rel, normal, arms, one, two, bodies, dt, dim, rotation)
-    m_eff = mass[i] if j < 0 else mass[i] * mass[j] / (mass[i] + mass[j])
-    contact = Contact(normal, delta, v_rel, v_sync, one[2], two[2], one[3], two[3], m_eff)
+    v_rel = relative_velocity(one[1], one[2], two[-3], two[-2], normal, arms[0], arms[1])
+    if bodies is None:                                       # no dashpot: nothing to book
+        v_sync = v_rel
+    else:
+        v_sync = synced_velocity(law, v_rel, normal, arms, one, two, bodies, dt, dim,
+                                 rotation)
+    if len(two) == 3:                                        # a wall: body 1's mass
+        m_eff = masses[i]
+    else:
+        m_eff = masses[i] * masses[two[0]] / (masses[i] + masses[two[0]])
+    contact = Contact(normal, delta, v_rel, v_sync, one[2], two[-2], one[3], two[-1], m_eff)
     force, m_roll, _, e_strain, e_slip, e_dash = respond(
         law, contact, history, src, dst, dt, dim, friction, rotation, rolling)
     m_1 = V.ZERO
@@ -109,10 +117,4 @@ def resolve(law, slot, geometry, one, two, bodies, dt, features):
     return force, m_1, m_2, e_strain, e_slip, e_dash
 
 
-@inline
-def smaller_radius(r_1, r_2):
-    """min(R1, R2) of a ball pair, R1 for a ball and a facet (``r_2 < 0``)."""
-    return r_1 if r_2 < 0.0 else min(r_1, r_2)
-
-
-__all__ = ["Contact", "relative_velocity", "resolve", "smaller_radius"]
+__all__ = ["Contact", "relative_velocity", "resolve"]
