@@ -39,9 +39,9 @@ R_MIN, R_MAX = 0.004, 0.006         # Table 1: R_min 4 mm; a wider spread than i
 RHO = 1600.0                        # Table 1
 EMOD = 1e6                          # Table 1
 
-#: The engine does not turn a stored rolling moment about the contact normal with the
-#: contact's mean spin (it does turn the shear force); see test_rolling_moment_is_twisted.
-ENGINE_TWISTS_ROLLING = False
+#: The engine turns a stored rolling moment about the contact normal with the contact's
+#: mean spin, as it turns the shear force; see test_rolling_moment_is_twisted.
+ENGINE_TWISTS_ROLLING = True
 
 
 @pytest.fixture(params=[2, 3], ids=["2d", "3d"])
@@ -366,15 +366,12 @@ def test_contacts_cross_floor_seams(dim):
 
 
 # ----------------------------------------------------------------------- where they part
-@pytest.mark.parametrize("dim", [2, pytest.param(3, marks=pytest.mark.xfail(
-    strict=True, raises=Mismatch, reason="the engine does not twist the rolling moment"))],
-    ids=["2d", "3d"])
+@pytest.mark.parametrize("dim", [2, 3])
 def test_rolling_moment_is_twisted(dim):
     """The stored rolling moment turns about the contact normal with the contact's mean
     spin about it, like the shear force: two balls spinning rigidly about their line of
-    centres must carry their bending moment along (frame indifference). The engine
-    twists the shear force but not the rolling moment. In 2D every spin is normal to
-    every contact normal: there is nothing to twist, and the two agree."""
+    centres must carry their bending moment along (frame indifference). In 2D every spin
+    is normal to every contact normal: there is nothing to twist."""
     scene, xb, xg = random_scene(dim, seed=30 + 4 * dim)
     model = linear(kratio=1.2, fric=0.35, dp_nratio=0.4, dp_sratio=0.3, rr_fric=0.3)
     dt = default_dt(scene, model)
@@ -427,17 +424,12 @@ def leave_floor_onto_ramp(dim):
     return scene_at(c), model, dt, lift_off
 
 
-@pytest.mark.xfail(strict=True, raises=Mismatch,
-                   reason="the engine hands a wall contact's history to any new contact")
 def test_wall_history_is_not_handed_to_another_wall(dim):
     """A wall contact's shear force belongs to that contact: when a ball leaves one wall
     and touches another in the same step, the new contact starts with no shear force.
 
-    The engine instead gives a new wall contact the history of any contact of the ball
-    that ended in that step, on any wall or face (``src`` in ``ball_facet_kernel``): the
-    floor's shear force, turned into the ramp's plane and rescaled to its full size,
-    appears on the ramp. The same happens between two faces of one wall (a box's floor
-    and side) when a ball leaves one and touches the other in one step.
+    (Until 2026-12-15 the engine gave a new wall contact the history of any contact of
+    the ball that ended in that step, on any wall or face; this test caught it.)
     """
     scene, model, dt, lift_off = leave_floor_onto_ramp(dim)
     with warnings.catch_warnings():
@@ -452,7 +444,7 @@ def test_wall_history_is_not_handed_to_another_wall(dim):
         try:
             assert_matches(sim, ref, step)
         except Mismatch:
-            # the set-up did what it is for: the floor let go as the ramp took over
+            # only where the floor lets go as the ramp takes over could they part
             assert step == lift_off and walls_of[-2:] == [{"box"}, {"ramp"}]
             raise
     assert walls_of[lift_off - 2:lift_off] == [{"box"}, {"ramp"}]

@@ -17,13 +17,31 @@ import functools
 import math
 
 from .. import _vec as V
-from .._jit import pjit, prange
+from .._jit import inline, pjit, prange
 from ..geometry import closest_on_facet, facet_normal
 from .sequence import resolve
 
 #: Two wall contacts of one ball and one wall are the same contact (a mesh seam) when the
 #: second closest point lies within this fraction of R of the first contact's tangent plane.
 SEAM_TOLERANCE = 1e-6
+
+
+@inline
+def _across_seam(c, lo, hi, wall_facet, facet_wall, point, accepted, history, flag,
+                 normal, tolerance, dim):
+    """The row whose history contact ``c``, new on its facet, carries on: a contact of
+    the same wall in the last step whose facet's closest point now lies in ``c``'s
+    tangent plane (the contact crossed a seam of the mesh); ``c`` itself (no history)
+    when there is none. A contact on another wall, or on a face of this one at an angle,
+    is a new contact."""
+    q = V.load(point, c, dim)
+    wall = facet_wall[wall_facet[c]]
+    for s in range(lo, hi):
+        if (accepted[s] != 1 and history[s, flag] > 0.0
+                and facet_wall[wall_facet[s]] == wall
+                and abs(V.dot(V.sub(V.load(point, s, dim), q), normal)) < tolerance):
+            return s
+    return c
 
 
 @functools.lru_cache(maxsize=None)
@@ -182,11 +200,9 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1, damped=T
                 arm = r - 0.5 * delta                        # Eq. (3)
                 v_wall = V.load(wall_vel, facet_wall[f], dim)
                 src = c
-                if history[c, flag] == 0.0:                  # contact moved across a seam
-                    for s in range(lo, hi):
-                        if accepted[s] != 1 and history[s, flag] > 0.0:
-                            src = s
-                            break
+                if history[c, flag] == 0.0:                  # new on this facet: a seam?
+                    src = _across_seam(c, lo, hi, wall_facet, facet_wall, point, accepted,
+                                       history, flag, normal, SEAM_TOLERANCE * r, dim)
                 force, m_ball, _, e_strain, slip, dash = resolve(
                     law, (history, src, c), (normal, delta, (arm, 0.0)), (i, v, w, r),
                     (v_wall, V.ZERO, -1.0), mass, bodies, dt, features)

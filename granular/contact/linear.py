@@ -313,9 +313,12 @@ def linear_response(law, c, history, src, dst, dt, dim, friction, rotation, roll
         e_strain += 0.5 * V.dot(new, new) / ks
     m_roll = V.ZERO
     if rolling:
+        m_old = V.load_angular_at(history, src, dim, dim)
+        if dim == 3:                      # carried with the pair's spin, like the shear
+            m_old = twisted(m_old, c.normal, c.w_1, c.w_2, dt)
         m_roll, e_roll, slip_roll = rolling_law(
-            c.normal, V.sub(c.w_2, c.w_1), V.load_angular_at(history, src, dim, dim), ks,
-            effective_radius(c.r_1, c.r_2), fn, law.rr_fric, dt)
+            c.normal, V.sub(c.w_2, c.w_1), m_old, ks, effective_radius(c.r_1, c.r_2), fn,
+            law.rr_fric, dt)
         V.store_angular_at(history, dst, dim, m_roll, dim)
         e_strain += e_roll
         e_slip += slip_roll
