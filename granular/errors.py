@@ -1,4 +1,5 @@
 """Exceptions raised by granular: every message names what is wrong and how to fix it."""
+import math
 
 
 class GranularError(Exception):
@@ -31,3 +32,20 @@ class MissingExtraError(GranularError, ImportError):
     ``pip install 'granular-dem[calibrate]'``. An ``ImportError``, so code that
     already catches one keeps working.
     """
+
+
+def checked_number(owner, name, value, *, low=None, low_inclusive=True, fix=""):
+    """``value`` as a finite float, or an :class:`InputError` that names ``owner`` and
+    ``name`` (booleans and strings are refused; ``low`` is the least value allowed)."""
+    if isinstance(value, bool):
+        raise InputError(f"{owner}: {name}={value!r} is not a number. {fix}".rstrip())
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{owner}: {name}={value!r} is not a number. {fix}".rstrip()) from None
+    if not math.isfinite(value):
+        raise InputError(f"{owner}: {name}={value} must be finite. {fix}".rstrip())
+    if low is not None and (value < low or (value == low and not low_inclusive)):
+        rel = ">=" if low_inclusive else ">"
+        raise InputError(f"{owner}: {name}={value} must be {rel} {low}. {fix}".rstrip())
+    return value

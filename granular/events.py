@@ -1,7 +1,5 @@
 """Scheduled events: actions a scene runs at given simulated times (e.g. pull a baffle)."""
-import math
-
-from .errors import InputError
+from .errors import InputError, checked_number
 
 
 class Events:
@@ -14,12 +12,7 @@ class Events:
         """Schedule ``action(sim)`` at simulated ``time`` [s]."""
         if not callable(action):
             raise InputError(f"at: action={action!r} must be callable as action(sim).")
-        try:
-            time = float(time)
-        except (TypeError, ValueError):
-            raise InputError(f"at: time={time!r} must be a number [s].") from None
-        if not math.isfinite(time):
-            raise InputError(f"at: time={time} must be finite [s].")
+        time = checked_number("at", "time", time, fix="Give the time in seconds.")
         self.pending.append((time, action))
         self.pending.sort(key=lambda e: e[0])
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import _vec as V
 from .._jit import inline, njit
-from ..errors import InputError
+from ..errors import InputError, checked_number
 from .law import ContactLaw, register_response
 from .rolling import effective_radius, rolling_law
 from .tangential import in_plane, twisted
@@ -26,19 +26,8 @@ LinearParams = namedtuple("LinearParams", "emod kratio kn ks fric dp_nratio dp_s
                                           "dp_mode deformable rr_fric")
 
 
-def _check_number(name, value, *, low=None, low_inclusive=True, fix=""):
-    if isinstance(value, bool):
-        raise InputError(f"LinearModel: {name}={value!r} is not a number. {fix}")
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"LinearModel: {name}={value!r} is not a number. {fix}") from None
-    if not math.isfinite(value):
-        raise InputError(f"LinearModel: {name}={value} must be finite. {fix}")
-    if low is not None and (value < low or (value == low and not low_inclusive)):
-        rel = ">=" if low_inclusive else ">"
-        raise InputError(f"LinearModel: {name}={value} must be {rel} {low}. {fix}")
-    return value
+def _check_number(name, value, **limits):
+    return checked_number("LinearModel", name, value, **limits)
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)

@@ -32,7 +32,7 @@ def pour_demo(dim=2, n=800, seed=0, sim_time=1.0, progress=False):
     Returns
     -------
     sim : granular.Simulation
-        The simulation, at the end of the run.
+        The pile at ``sim_time``.
     report : dict
         ``dim``, ``particles``, ``steps``, ``dt_s``, ``sim_time_s``, ``wall_s`` (the run's
         wall time [s], the Simulation's build included), ``particle_steps_per_s``,
