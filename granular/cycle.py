@@ -43,7 +43,7 @@ __all__ = ["Simulation", "ENERGY_KEYS", "PARALLEL_MIN_BALLS"]
 
 
 class Simulation:
-    """Advances a :class:`~granular.scene.Scene` with a contact law in time.
+    """Advances a :class:`~granular.scene.Scene` with a contact model in time.
 
     Parameters
     ----------

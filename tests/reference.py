@@ -1,6 +1,6 @@
 """A slow, readable, plain-NumPy restatement of one explicit cycle of the engine.
 
-This is a second statement of the method of the source study, Eqs. (1)-(14), written
+This is a second statement of the method of the source study, Eq. (1)–Eq. (14), written
 for people and for tests, not for speed: Python loops over contacts, one small NumPy
 vector at a time. It imports nothing from ``granular``: it has its own closest points on
 segments and triangles, its own cross products and its own stiffness rule. It only
@@ -23,11 +23,11 @@ Conventions
 
 One cycle (the velocity-Verlet form of PFC's centred differences)::
 
-    1. half kick:  v += (F + F_d) dt / 2m,  w += (M + M_d) dt / 2I   Eqs. (11)-(14)
+    1. half kick:  v += (F + F_d) dt / 2m,  w += (M + M_d) dt / 2I   Eq. (11)–Eq. (14)
     2. drift:      x += v dt                                          (fixed balls too)
     3. time:       t += dt; every wall moves by v_wall(t_old) dt; walls whose
                    ``remove_at`` has come are taken away
-    4. contacts and forces at x(t + dt), with v(t + dt/2) and w(t + dt/2)  Eqs. (1)-(10)
+    4. contacts and forces at x(t + dt), with v(t + dt/2) and w(t + dt/2)  Eq. (1)–Eq. (10)
     5. half kick with the new forces and moments
 
 ``F_d = -alpha |F_k| sign(v_k)`` per component is PFC's local damping; fixed balls keep
@@ -286,7 +286,7 @@ class Reference:
         self.half_kick()                        # v(t + dt)
 
     def half_kick(self):
-        """Eqs. (11)-(14): m dv/dt = F + m g (in F), I dw/dt = M, over half a step.
+        """Eq. (11)–Eq. (14): m dv/dt = F + m g (in F), I dw/dt = M, over half a step.
 
         Balls are isotropic (I1 = I2 = I3), so Eq. (13) loses its gyroscopic terms.
         """
@@ -298,11 +298,11 @@ class Reference:
             self.v[i] = self.v[i] + f * (h / self.mass[i])               # Eq. (11)
             if self.rotation:
                 m = local_damping(self.moment[i], self.w[i], self.alpha)
-                self.w[i] = self.w[i] + m * (h / self.inertia[i])        # Eqs. (12)-(14)
+                self.w[i] = self.w[i] + m * (h / self.inertia[i])        # Eq. (12)–Eq. (14)
 
     # ------------------------------------------------------------------- forces
     def contact_forces(self, dt):
-        """Total force and moment on every ball: gravity plus Eqs. (1)-(10) per contact."""
+        """Total force and moment on every ball: gravity plus Eq. (1)–Eq. (10) per contact."""
         n = len(self.radius)
         self.force = self.mass[:, None] * self.gravity[None, :]          # Eq. (11): m g
         self.moment = np.zeros((n, 3))
@@ -427,7 +427,7 @@ class Reference:
 
     def contact_law(self, normal, delta, v_rel, w_1, w_2, shear, roll, kn, ks, m_eff,
                     r_eff, dt):
-        """PFC's linear law with dashpots and rolling resistance, Eqs. (4)-(9).
+        """PFC's linear law with dashpots and rolling resistance, Eq. (4)–Eq. (9).
 
         Parameters: the unit ``normal`` from body 1 to body 2, the overlap ``delta``
         (Eq. (2)), ``v_rel`` the velocity of body 2's contact point relative to body 1's
@@ -458,7 +458,7 @@ class Reference:
             v_t = v_rel - v_n * normal                            # Eq. (6)
             s = turned_into_plane(shear, normal)
             s = rotated(s, normal, 0.5 * dot(w_1 + w_2, normal) * dt)
-            s = s - ks * v_t * dt                                 # Eqs. (7)-(8)
+            s = s - ks * v_t * dt                                 # Eq. (7)–Eq. (8)
             f_max = law.fric * f_n                                # Eq. (9)
             sliding = norm(s) > f_max
             if sliding:

@@ -211,7 +211,7 @@ def linear(**kw):
 
 # ----------------------------------------------------------------------- the tests
 def test_frictionless_without_rotation(dim):
-    """Normal springs and dashpots only (Eqs. (1)-(5)); spins are never read or changed."""
+    """Normal springs and dashpots only (Eq. (1)–Eq. (5)); spins are never read or changed."""
     scene, xb, xg = random_scene(dim, seed=10 + dim, rotation=False)
     model = linear(kratio=1.0, fric=0.0, dp_nratio=0.2)
     dt = default_dt(scene, model)
@@ -221,7 +221,7 @@ def test_frictionless_without_rotation(dim):
 
 
 def test_friction_and_rotation(dim):
-    """The shear spring and its Coulomb limit (Eqs. (6)-(9)), moments (Eq. (10))."""
+    """The shear spring and its Coulomb limit (Eq. (6)–Eq. (9)), moments (Eq. (10))."""
     scene, xb, xg = random_scene(dim, seed=20 + dim)
     model = linear(kratio=1.5, fric=0.35)
     dt = default_dt(scene, model)

@@ -27,13 +27,15 @@ SEAM_TOLERANCE = 1e-6
 
 
 @inline
-def _across_seam(c, lo, hi, wall_facet, facet_wall, point, accepted, history, flag,
-                 normal, tolerance, dim):
+def _across_seam(c, rows, contacts, facet_wall, normal, tolerance, dim):
     """The row whose history contact ``c``, new on its facet, carries on: a contact of
     the same wall in the last step whose facet's closest point now lies in ``c``'s
     tangent plane (the contact crossed a seam of the mesh); ``c`` itself (no history)
     when there is none. A contact on another wall, or on a face of this one at an angle,
-    is a new contact."""
+    is a new contact. ``rows`` = (lo, hi) are the ball's candidates, ``contacts`` =
+    (wall_facet, point, accepted, history, flag)."""
+    lo, hi = rows
+    wall_facet, point, accepted, history, flag = contacts
     q = V.load(point, c, dim)
     wall = facet_wall[wall_facet[c]]
     for s in range(lo, hi):
@@ -201,8 +203,9 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1, damped=T
                 v_wall = V.load(wall_vel, facet_wall[f], dim)
                 src = c
                 if history[c, flag] == 0.0:                  # new on this facet: a seam?
-                    src = _across_seam(c, lo, hi, wall_facet, facet_wall, point, accepted,
-                                       history, flag, normal, SEAM_TOLERANCE * r, dim)
+                    src = _across_seam(c, (lo, hi), (wall_facet, point, accepted, history,
+                                                     flag), facet_wall, normal,
+                                       SEAM_TOLERANCE * r, dim)
                 force, m_ball, _, e_strain, slip, dash = resolve(
                     law, (history, src, c), (normal, delta, (arm, 0.0)), (i, v, w, r),
                     (v_wall, V.ZERO, -1.0), mass, bodies, dt, features)

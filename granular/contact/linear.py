@@ -225,7 +225,8 @@ def stiffness(r1, r2, law, dim):
 def linear_law(c, shear, kn, ks, law, dt, friction):
     """Force on body 2 of a contact, and the contact's new shear spring force.
 
-    Implements Eq. (4)–Eq. (9) on the :class:`~granular.contact.sequence.Contact` ``c``:
+    Implements Eq. (4)–Eq. (9) on the contact ``c`` (a ``Contact`` of
+    :mod:`granular.contact.sequence`):
     ``c.normal`` points from body 1 to body 2, ``c.delta > 0`` is the overlap (Eq. (2)),
     ``c.v_rel`` the velocity of body 2 relative to body 1 at the contact point (at the
     half step, as in PFC's leapfrog), ``c.m_eff`` the effective mass; ``shear`` is the
