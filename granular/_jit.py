@@ -44,10 +44,22 @@ numba.config.CACHE_DIR = CACHE_DIR
 
 njit = functools.partial(numba.njit, cache=True, error_model="numpy")
 pjit = functools.partial(numba.njit, cache=True, error_model="numpy", parallel=True)
+#: A parallel kernel kept out of the on-disk cache: one compiled for a contact law defined
+#: outside granular. numba's cache index lists every signature of a kernel, and reading it
+#: unpickles them all, so a law from a user's script in the index would make every later
+#: process that cannot import that script fail to load the kernel.
+pjit_uncached = functools.partial(numba.njit, cache=False, error_model="numpy",
+                                  parallel=True)
 #: Small helpers and the contact laws called from kernels: marked for LLVM to inline
 #: (``forceinline``). Left to LLVM's own judgement the large laws stayed calls, which cost
 #: 10 % of the contact kernel; numba's IR-level ``inline='always'`` tripled compile times.
 inline = functools.partial(numba.njit, cache=True, error_model="numpy", forceinline=True)
+#: An inline helper that takes any law's record (the per-contact sequence): kept out of
+#: the on-disk cache for the reason of :data:`pjit_uncached`. It costs nothing when the
+#: kernels load from the cache, which holds them whole.
+inline_any_law = functools.partial(numba.njit, cache=False, error_model="numpy",
+                                   forceinline=True)
 prange = numba.prange
 
-__all__ = ["njit", "pjit", "inline", "prange", "CACHE_DIR"]
+__all__ = ["njit", "pjit", "pjit_uncached", "inline", "inline_any_law", "prange",
+           "CACHE_DIR"]

@@ -82,6 +82,24 @@ def test_a_new_law_plugs_in_and_matches_the_same_physics(dim):
     assert abs(one.energy()["residual_relative"]) < 1e-2
 
 
+def test_a_law_from_outside_the_package_leaves_the_kernel_cache_usable(tmp_path):
+    """numba's cache index of a kernel lists every signature it was compiled for, and a
+    process reads them all: a kernel cached for this file's law would break every later
+    process that cannot import this file. Such kernels are not cached."""
+    import os
+    import subprocess
+    import sys
+    gr.Simulation(_scene(3), Spring(k=2e4), dt=2e-5).run(steps=5)
+    script = ("import numpy as np, granular as gr\n"
+              "s = gr.Scene(dim=3)\n"
+              "s.add_balls([[0.02, 0.02, 0.0105], [0.04, 0.02, 0.0105]], 0.01)\n"
+              "s.add_wall(gr.walls.box(np.zeros(3), np.full(3, 0.1)))\n"
+              "gr.Simulation(s, gr.LinearModel(kn=2e4), dt=2e-5).run(steps=5)\n")
+    out = subprocess.run([sys.executable, "-c", script], cwd=tmp_path, env=dict(os.environ),
+                         capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+
+
 def test_a_law_is_immutable_and_checked_again_on_replace():
     law = Spring(k=1e4)
     with pytest.raises(dataclasses.FrozenInstanceError):

@@ -9,7 +9,7 @@ import pathlib
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1] / "granular"
-COMPILED = {"njit", "pjit", "inline"}
+COMPILED = {"njit", "pjit", "inline", "inline_any_law", "pjit_uncached"}
 #: Factories that compile kernels for a dimension and feature set: their length is the
 #: kernels they hold.
 KERNEL_FACTORIES = {"ball_ball_kernel", "ball_facet_kernel", "motion_kernels"}
@@ -20,7 +20,8 @@ def _functions():
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                names = {ast.unparse(d).split("(")[0] for d in node.decorator_list}
+                names = {n.id for d in node.decorator_list for n in ast.walk(d)
+                         if isinstance(n, ast.Name)}
                 yield path.relative_to(ROOT.parent), node, bool(names & COMPILED)
 
 

@@ -17,7 +17,7 @@ import functools
 import math
 
 from .. import _vec as V
-from .._jit import inline, pjit, prange
+from .._jit import inline, pjit, pjit_uncached, prange
 from ..geometry import closest_on_facet, facet_normal
 from .sequence import resolve
 
@@ -47,7 +47,8 @@ def _across_seam(c, rows, contacts, facet_wall, normal, tolerance, dim):
 
 
 @functools.lru_cache(maxsize=None)
-def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=True):
+def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=True,
+                     cache=True):
     """Compiled ball-ball force kernel for one dimension and feature set.
 
     ``strain, e_slip, e_dash, worst = kernel(balls, pairs, law, dt)`` implements
@@ -61,12 +62,13 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=Tr
     the energy lost to slip and dashpots in this step [J] and the largest overlap ratio
     delta / min(R_i, R_j). ``width`` is the law's number of history columns (a constant
     the compiler unrolls; -1: read it from the array); ``damped=False`` compiles the
-    kernel without the synchronised velocity that books dashpot losses.
+    kernel without the synchronised velocity that books dashpot losses; ``cache=False``
+    keeps it out of the on-disk cache (a law defined outside granular).
     """
     rolling = rolling and rotation and friction
     features = (dim, friction, rotation, rolling)
 
-    @pjit
+    @(pjit if cache else pjit_uncached)
     def ball_ball_forces(balls, pairs, law, dt):
         pos, vel, omega, radius, mass, inertia, _, force_now, torque_now = balls
         bodies = (mass, inertia, force_now, torque_now) if damped else None
@@ -123,7 +125,8 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=Tr
 
 
 @functools.lru_cache(maxsize=None)
-def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1, damped=True):
+def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1, damped=True,
+                      cache=True):
     """Compiled ball-facet force kernel (walls are body 2, the ball body 1).
 
     ``strain, e_slip, e_dash, power, worst = kernel(balls, contacts, walls, law, dt)``.
@@ -143,7 +146,7 @@ def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1, damped=T
     rolling = rolling and rotation and friction
     features = (dim, friction, rotation, rolling)
 
-    @pjit
+    @(pjit if cache else pjit_uncached)
     def ball_facet_forces(balls, contacts, walls, law, dt):
         pos, vel, omega, radius, mass, inertia, _, force_now, torque_now = balls
         bodies = (mass, inertia, force_now, torque_now) if damped else None
@@ -246,8 +249,11 @@ class ContactForces:
         width = sum(w for _, w in law.history_columns(dim))
         record = law.params()
         damped = record.dp_nratio > 0.0 or record.dp_sratio > 0.0
-        self.ball_ball = ball_ball_kernel(dim, law.friction, rotation, rolling, width, damped)
-        self.ball_facet = ball_facet_kernel(dim, law.friction, rotation, rolling, width, damped)
+        # a law from outside the package compiles each run (see granular._jit)
+        cache = type(record).__module__.split(".")[0] == "granular"
+        features = (dim, law.friction, rotation, rolling, width, damped, cache)
+        self.ball_ball = ball_ball_kernel(*features)
+        self.ball_facet = ball_facet_kernel(*features)
         self.record = law.params()
         #: The largest overlap / smaller radius of the last evaluation.
         self.worst_overlap = 0.0

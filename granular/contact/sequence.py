@@ -18,7 +18,7 @@ compiled (``len(two)``), so the ball-facet kernel carries no ball-pair code.
 from collections import namedtuple
 
 from .. import _vec as V
-from .._jit import inline
+from .._jit import inline, inline_any_law
 from .law import respond
 
 #: One contact as the law sees it (3-vectors and floats; ``r_2 < 0`` marks a facet).
@@ -50,7 +50,7 @@ def synced(v, w, bodies, i, dt, dim, rotation):
     return v_s, V.add(w, V.scale(V.load_angular(torque_now, i, dim), h / inertia[i]))
 
 
-@inline
+@inline_any_law
 def synced_velocity(law, v_rel, normal, arms, one, two, bodies, dt, dim, rotation):
     """v_rel estimated at the force's own time (half a step on), where a dashpot needs it."""
     if law.dp_sratio > 0.0:
@@ -74,7 +74,7 @@ def synced_velocity(law, v_rel, normal, arms, one, two, bodies, dt, dim, rotatio
     return v_rel
 
 
-@inline
+@inline_any_law
 def resolve(law, slot, geometry, one, two, masses, bodies, dt, features):
     """Force and moments of one contact: the sequence of this module's docstring.
 
