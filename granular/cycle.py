@@ -250,7 +250,8 @@ class Simulation:
         """Critical timestep estimate [s]: a priori (default) or from the current contacts."""
         if not current:
             return self.dt_critical
-        return current_timestep(self.balls, self.model, self.contacts.ball_ball, self.dim)
+        return current_timestep(self.balls, self.model, self.ball_contacts.view(self.balls),
+                                self.dim)
 
     @property
     def local_damping(self):

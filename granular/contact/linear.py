@@ -16,6 +16,7 @@ import numpy as np
 from .. import _vec as V
 from .._jit import inline, njit
 from ..errors import InputError, checked_number
+from ..timestep import dashpot_factor
 from .law import ContactLaw, register_response
 from .rolling import effective_radius, rolling_law
 from .tangential import in_plane, twisted
@@ -171,8 +172,7 @@ class LinearModel(ContactLaw):
     def timestep_factor(self):
         """The dashpots' shortening of the critical timestep (see
         :func:`granular.timestep.dashpot_factor`)."""
-        zeta = max(self.dp_nratio, self.dp_sratio)
-        return float(np.sqrt(1.0 + zeta * zeta) - zeta)
+        return dashpot_factor(max(self.dp_nratio, self.dp_sratio))
 
     def stored_energy(self, delta, r1, r2, history, dim):
         """Strain energy [J] of contacts: normal spring, shear spring, rolling spring."""

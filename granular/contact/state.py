@@ -203,8 +203,9 @@ class FacetContacts(_ContactState):
     def renumber(self, keep):
         """Drop the candidates of removed balls; see :meth:`BallContacts.renumber`."""
         a = self.arrays
-        ok = keep[_owners(a.row_start)]
-        self.arrays = a._replace(row_start=_compressed_rows(_owners(a.row_start)[ok], keep),
+        owner = _owners(a.row_start)
+        ok = keep[owner]
+        self.arrays = a._replace(row_start=_compressed_rows(owner[ok], keep),
                                  facet=np.ascontiguousarray(a.facet[ok]),
                                  history=a.history[ok])
 
