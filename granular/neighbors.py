@@ -22,7 +22,7 @@ import math
 import numpy as np
 
 from . import _vec as V
-from ._jit import njit, pjit, prange
+from ._jit import inline, njit, pjit, prange
 from .geometry import closest_on_facet
 
 #: Cells per axis are capped so that linear cell keys fit in an int64.
@@ -46,8 +46,7 @@ def grid_shape(pos, cell):
     the cells keep their size.
     """
     n, dim = pos.shape
-    lo = pos.min(axis=0)
-    hi = pos.max(axis=0)
+    lo, hi = _bounds(pos)
     counts = np.floor((hi - lo) / cell).astype(np.int64) + 1
     while np.prod(counts.astype(float)) > MAX_KEY:
         cell *= 2.0
@@ -58,25 +57,54 @@ def grid_shape(pos, cell):
 
 
 @njit
+def _bounds(pos):
+    """The lowest and highest coordinate on each axis (one pass; numpy's reductions along
+    axis 0 of an (n, dim) array cost 30 times more)."""
+    n, dim = pos.shape
+    lo = np.full(dim, np.inf)
+    hi = np.full(dim, -np.inf)
+    for i in range(n):
+        for k in range(dim):
+            lo[k] = min(lo[k], pos[i, k])
+            hi[k] = max(hi[k], pos[i, k])
+    return lo, hi
+
+
+@njit
 def _bucket(key, bits):
-    """Fibonacci hash of a cell key into ``2**bits`` buckets."""
+    """The bucket of a cell key: the key itself on a dense grid (``bits < 0``), else its
+    Fibonacci hash into ``2**bits`` buckets."""
+    if bits < 0:
+        return np.int64(key)
     h = np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)
     return np.int64(h >> np.uint64(64 - bits))
 
 
-def _bucket_bits(n):
+#: A grid with at most this many cells per ball is stored whole (one bucket per cell, no
+#: hashing and no key checks); a sparser one is hashed into about 2 n buckets.
+DENSE_CELLS_PER_BALL = 4
+
+
+def _bucket_bits(n, counts=None):
+    """-1 (a dense grid) when the grid has few enough cells, else the hash's bits."""
+    if counts is not None and float(np.prod(counts.astype(float))) <= \
+            DENSE_CELLS_PER_BALL * n + 64:
+        return -1
     return max(int(np.ceil(np.log2(2 * n + 2))), 1)
 
 
 @njit
-def _bin_balls(pos, lo, cell, counts, bits):
-    """Counting sort of balls into hashed cell buckets: (cell_of_ball, bucket_start, balls).
+def _bin_balls(pos, radius, lo, cell, counts, bits):
+    """Counting sort of balls into cell buckets: ``(cell_of, bucket_start, balls, at,
+    sorted_r, sorted_key)``.
 
-    ``cell_of`` is each ball's linear cell key; a bucket may hold several cells, so a scan
-    of a bucket skips balls whose key is not the cell it looks for.
+    ``cell_of`` is each ball's linear cell key; ``balls[bucket_start[b]:bucket_start[b+1]]``
+    are the balls of bucket b in index order, and ``at``/``sorted_r``/``sorted_key`` their
+    positions, radii and cell keys in that order, so a scan of a cell reads memory in sequence. A hashed bucket may
+    hold several cells: its scan skips balls whose key is not the cell it looks for.
     """
     n, dim = pos.shape
-    nbucket = 1 << bits
+    nbucket = counts[0] * counts[1] * counts[2] if bits < 0 else 1 << bits
     cell_of = np.empty(n, dtype=np.int64)
     start = np.zeros(nbucket + 1, dtype=np.int64)
     for i in range(n):
@@ -92,55 +120,95 @@ def _bin_balls(pos, lo, cell, counts, bits):
         start[b + 1] += start[b]
     fill = start[:-1].copy()
     balls = np.empty(n, dtype=np.int64)
+    at = np.empty((n, dim))
+    sorted_r = np.empty(n)
+    sorted_key = np.empty(n, dtype=np.int64)
     for i in range(n):
         b = _bucket(cell_of[i], bits)
-        balls[fill[b]] = i
+        q = fill[b]
+        balls[q] = i
+        for k in range(dim):
+            at[q, k] = pos[i, k]
+        sorted_r[q] = radius[i]
+        sorted_key[q] = cell_of[i]
         fill[b] += 1
-    return cell_of, start, balls
+    return cell_of, start, balls, at, sorted_r, sorted_key
 
 
-@njit
-def _owns(i, j, radius):
-    return radius[i] > radius[j] or (radius[i] == radius[j] and i < j)
+@inline
+def _scan_range(i, ball, q_range, grid, skin, found, found_i, dim):
+    """Add to ball i's row the balls it owns within reach in ``grid`` slots
+    ``q_range = (q0, q1, key)``: a run of whole cells (``key < 0``) or one hashed bucket,
+    of which only the balls of cell ``key`` count. ``ball`` = (x_i, r_i). Returns the
+    new length of the row.
+
+    Branch-free: every ball looked at is written to the row's next slot, which only
+    advances when the ball is a pair (about one in ten is), so the loop never guesses.
+    """
+    _, _, _, _, _, cell_balls, at, sorted_r, sorted_key = grid
+    x_i, r_i = ball
+    q0, q1, key = q_range
+    last = found.shape[1] - 1
+    for q in range(q0, q1):
+        j = cell_balls[q]
+        r_j = sorted_r[q]
+        d = V.sub(V.load(at, q, dim), x_i)
+        reach = r_i + r_j + skin
+        owned = (r_i > r_j) | ((r_i == r_j) & (i < j))
+        near = V.dot(d, d) < reach * reach
+        same_cell = (key < 0) | (sorted_key[q] == key)
+        found[i, min(found_i, last)] = j
+        found_i += owned & near & same_cell
+    return found_i
 
 
 @pjit
-def _scan_pairs(pos, radius, skin, grid, row_start, pair_j, fill):
-    """Count (fill=False) or write (fill=True) the pairs owned by each ball.
+def _scan_pairs(pos, radius, skin, grid, found, count):
+    """The pairs owned by each ball: ``found[i, :count[i]]`` (complete when
+    ``count[i] < found.shape[1]``; ``count[i]`` is the true number).
 
-    ``grid`` = (cell, counts, bits, cell_of, cell_start, cell_balls) of :func:`_bin_balls`.
+    ``grid`` = (cell, counts, bits) and the arrays of :func:`_bin_balls`. Balls are taken in cell order (neighbours in turn search the same
+    cells, which stay in cache); on a dense grid the cells of a row along x are one run
+    of the sorted balls, scanned in one loop.
     """
-    cell, counts, bits, cell_of, cell_start, cell_balls = grid
+    cell, counts, bits, cell_of, cell_start, cell_balls, _, _, _ = grid
     n, dim = pos.shape
-    for i in prange(n):
+    for s in prange(n):
+        i = cell_balls[s]
         c = cell_of[i]
         cx = c % counts[0]
         cy = (c // counts[0]) % counts[1]
         cz = c // (counts[0] * counts[1])
-        reach = int(math.ceil((2.0 * radius[i] + skin) / cell))
+        r_i = radius[i]
+        reach = int(math.ceil((2.0 * r_i + skin) / cell))
         rz = reach if dim == 3 else 0
-        found = 0
-        out = row_start[i]
-        xi = V.load(pos, i, dim)
+        ball = (V.load(pos, i, dim), r_i)
+        x0 = max(cx - reach, 0)
+        x1 = min(cx + reach, counts[0] - 1)
+        found_i = 0
         for z in range(max(cz - rz, 0), min(cz + rz, counts[2] - 1) + 1):
             for y in range(max(cy - reach, 0), min(cy + reach, counts[1] - 1) + 1):
-                for x in range(max(cx - reach, 0), min(cx + reach, counts[0] - 1) + 1):
-                    cc = x + counts[0] * (y + counts[1] * z)
-                    b = _bucket(cc, bits)
-                    for q in range(cell_start[b], cell_start[b + 1]):
-                        j = cell_balls[q]
-                        if cell_of[j] != cc:                 # another cell, same bucket
-                            continue
-                        if j == i or not _owns(i, j, radius):
-                            continue
-                        d = V.sub(V.load(pos, j, dim), xi)
-                        reach_ij = radius[i] + radius[j] + skin
-                        if V.dot(d, d) < reach_ij * reach_ij:
-                            if fill:
-                                pair_j[out + found] = j
-                            found += 1
-        if not fill:
-            row_start[i + 1] = found
+                row = counts[0] * (y + counts[1] * z)
+                if bits < 0:                                 # dense: one run of cells
+                    found_i = _scan_range(i, ball, (cell_start[row + x0],
+                                                    cell_start[row + x1 + 1], -1),
+                                          grid, skin, found, found_i, dim)
+                    continue
+                for x in range(x0, x1 + 1):
+                    b = _bucket(row + x, bits)
+                    found_i = _scan_range(i, ball, (cell_start[b], cell_start[b + 1],
+                                                    row + x),
+                                          grid, skin, found, found_i, dim)
+        count[i] = found_i
+
+
+@pjit
+def _compact(found, row_start, pair_j):
+    """The rows of ``found`` one after another: the CSR pair list."""
+    n = row_start.shape[0] - 1
+    for i in prange(n):
+        for k in range(row_start[i + 1] - row_start[i]):
+            pair_j[row_start[i] + k] = found[i, k]
 
 
 @njit
@@ -160,7 +228,7 @@ def _transpose(n, pair_j):
     return start, pairs
 
 
-def ball_pairs(pos, radius, skin, cell=None):
+def ball_pairs(pos, radius, skin, cell=None, capacity=16):
     """Candidate ball-ball pairs within ``R_i + R_j + skin``, as a CSR half list.
 
     Parameters
@@ -170,6 +238,9 @@ def ball_pairs(pos, radius, skin, cell=None):
     skin : float [m]
     cell : float, optional
         Cell edge [m]; default :func:`cell_size_for`.
+    capacity : int
+        Pairs per ball the one scan makes room for (a guess, e.g. the last build's
+        longest row); a ball that owns more makes a second scan with room for all.
 
     Returns
     -------
@@ -184,56 +255,72 @@ def ball_pairs(pos, radius, skin, cell=None):
         e = np.zeros(0, dtype=np.int32)
         return z, e, z.copy(), e.copy()
     lo, cell, counts = grid_shape(pos, cell)
-    bits = _bucket_bits(n)
-    cell_of, cell_start, cell_balls = _bin_balls(pos, lo, cell, counts, bits)
-    row_start = np.zeros(n + 1, dtype=np.int64)
-    dummy = np.zeros(0, dtype=np.int32)
-    grid = (cell, counts, bits, cell_of, cell_start, cell_balls)
-    _scan_pairs(pos, radius, skin, grid, row_start, dummy, False)
-    np.cumsum(row_start, out=row_start)
-    pair_j = np.empty(row_start[-1], dtype=np.int32)
-    _scan_pairs(pos, radius, skin, grid, row_start, pair_j, True)
+    bits = _bucket_bits(n, counts)
+    grid = (cell, counts, bits) + _bin_balls(pos, radius, lo, cell, counts, bits)
+    row_start, pair_j = _rows(lambda found, count: _scan_pairs(pos, radius, skin, grid,
+                                                                 found, count), n, capacity)
     other_start, other_pair = _transpose(n, pair_j)
     return row_start, pair_j, other_start, other_pair
 
 
 @pjit
-def _scan_facets(pos, radius, skin, facets, facet_on, row_start, facet_of, fill):
+def _scan_facets(pos, radius, skin, walls, found, count):
+    """The facet candidates of each ball: ``found[i, :count[i]]`` (as :func:`_scan_pairs`);
+    ``walls`` = (facets, facet_on, box_lo, box_hi), the boxes bounding each facet: a ball
+    farther than its reach outside a facet's box is not tested."""
+    facets, facet_on, box_lo, box_hi = walls
     n, dim = pos.shape
+    last = found.shape[1] - 1
     for i in prange(n):
         x = V.load(pos, i, dim)
         reach = radius[i] + skin
-        found = 0
-        out = row_start[i]
+        found_i = 0
         for f in range(facets.shape[0]):
-            if not facet_on[f]:
+            outside = not facet_on[f]
+            for k in range(dim):
+                outside |= (x[k] < box_lo[f, k] - reach) | (x[k] > box_hi[f, k] + reach)
+            if outside:
                 continue
             q, _ = closest_on_facet(x, facets, f, dim)
             d = V.sub(q, x)
-            if V.dot(d, d) < reach * reach:
-                if fill:
-                    facet_of[out + found] = f
-                found += 1
-        if not fill:
-            row_start[i + 1] = found
+            found[i, min(found_i, last)] = f
+            found_i += V.dot(d, d) < reach * reach
+        count[i] = found_i
 
 
-def facet_candidates(pos, radius, skin, facets, facet_on):
+def facet_candidates(pos, radius, skin, facets, facet_on, capacity=4):
     """Candidate ball-facet pairs within ``R + skin``: ``(wall_start, wall_facet)`` CSR.
 
-    Every ball is tested against every active facet (cost n x facets per rebuild, fine for
-    boxes and baffles; large meshes would want facets binned into the grid).
+    Every ball is tested against the bounding box of every active facet, and only the
+    facets whose box it reaches get the exact test (cost n x facets per rebuild, fine for
+    boxes and baffles; large meshes would want facets binned into the grid). ``capacity``
+    is as for :func:`ball_pairs`.
     """
     n = pos.shape[0]
-    row_start = np.zeros(n + 1, dtype=np.int64)
-    dummy = np.zeros(0, dtype=np.int32)
     if facets.shape[0] == 0 or n == 0:
-        return row_start, dummy
-    _scan_facets(pos, radius, skin, facets, facet_on, row_start, dummy, False)
-    np.cumsum(row_start, out=row_start)
-    facet_of = np.empty(row_start[-1], dtype=np.int32)
-    _scan_facets(pos, radius, skin, facets, facet_on, row_start, facet_of, True)
-    return row_start, facet_of
+        return np.zeros(n + 1, dtype=np.int64), np.zeros(0, dtype=np.int32)
+    walls = (facets, facet_on, facets.min(axis=1), facets.max(axis=1))
+    return _rows(lambda found, count: _scan_facets(pos, radius, skin, walls, found, count),
+                 n, capacity)
+
+
+def _rows(scan, n, capacity):
+    """CSR rows from a scan that fills ``found[i, :count[i]]`` (with room for
+    ``capacity`` per row, and a second scan when a row needs more)."""
+    count = np.empty(n, dtype=np.int64)
+    # one spare column: the branch-free scans write each ball they look at to the slot
+    # after the row's last pair, and that slot must never be a pair's
+    found = np.empty((n, max(int(capacity), 1) + 1), dtype=np.int32)
+    scan(found, count)
+    most = int(count.max()) if n else 0
+    if most >= found.shape[1]:                          # room for the longest row
+        found = np.empty((n, most + 1), dtype=np.int32)
+        scan(found, count)
+    row_start = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(count, out=row_start[1:])
+    out = np.empty(row_start[-1], dtype=np.int32)
+    _compact(found, row_start, out)
+    return row_start, out
 
 
 @pjit

@@ -160,33 +160,37 @@ class _CountingVec:
 
 
 def _instrumented_scan(pos, radius, skin):
-    """Run ``ball_pairs`` with its scan kernel as plain Python and counting helpers.
+    """Run ``ball_pairs`` with its scan kernels as plain Python and a counting ``V``.
 
-    The engine's own ``_scan_pairs`` code runs (its Python source, ``prange`` as ``range``),
-    with ``_owns`` counting every ball looked at in a searched cell (a visit) and ``V.dot``
-    counting distance tests. Both passes (count, fill) run, so the counts are halved.
+    The engine's own ``_scan_pairs`` and ``_scan_range`` code runs (their Python source,
+    ``prange`` as ``range``), with ``V.dot`` counting distance tests. The scan is branch
+    free, so every ball looked at in a searched cell (a visit) is a distance test.
     Returns (visits, distance_tests, pairs).
     """
     counts = {"visit": 0, "dist": 0}
+    vec = _CountingVec(counts)
 
-    def owns(i, j, r):
-        counts["visit"] += 1
-        return r[i] > r[j] or (r[i] == r[j] and i < j)
+    def plain(fn, **names):
+        py = fn.py_func
+        return types.FunctionType(py.__code__, dict(py.__globals__, **names), py.__name__,
+                                  py.__defaults__, py.__closure__)
 
-    scan_py = nb._scan_pairs.py_func
-    scan_glb = dict(scan_py.__globals__, V=_CountingVec(counts), _owns=owns, prange=range)
-    scan = types.FunctionType(scan_py.__code__, scan_glb, "scan", scan_py.__defaults__,
-                              scan_py.__closure__)
+    scan_range = plain(nb._scan_range, V=vec)
+    scan = plain(nb._scan_pairs, V=vec, prange=range, _scan_range=scan_range,
+                 _bucket=nb._bucket.py_func)
     pairs_py = nb.ball_pairs
-    pairs_glb = dict(pairs_py.__globals__, _scan_pairs=scan)
-    ball_pairs = types.FunctionType(pairs_py.__code__, pairs_glb, "ball_pairs",
-                                    pairs_py.__defaults__, pairs_py.__closure__)
+    ball_pairs = types.FunctionType(pairs_py.__code__,
+                                    dict(pairs_py.__globals__, _scan_pairs=scan),
+                                    "ball_pairs", pairs_py.__defaults__, pairs_py.__closure__)
     out = ball_pairs(pos, radius, skin)
     compiled = nb.ball_pairs(pos, radius, skin)
     for a, b in zip(out, compiled):                     # the Python run is the same search
         assert np.array_equal(a, b)
-    assert counts["visit"] > 0 and counts["dist"] > 0, "instrumentation saw nothing"
-    return counts["visit"] // 2, counts["dist"] // 2, int(out[1].shape[0])
+    assert counts["dist"] > 0, "instrumentation saw nothing"
+    # one scan (a second only when a row outgrows the first guess of its length)
+    scans = 1 + int(np.max(np.diff(out[0])) >= 17)
+    visits = counts["dist"] // scans
+    return visits, visits, int(out[1].shape[0])
 
 
 def _polydisperse_packing(rng, dim, side_small, r_min=0.01, ratio=10.0):

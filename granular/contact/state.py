@@ -121,7 +121,10 @@ class BallContacts(_ContactState):
     def rebuild(self, pos, radius, skin):
         """New candidates within R_i + R_j + skin; history carried by pair key (i, j)."""
         old = self.arrays
-        row_start, pair_j, other_start, other_pair = neighbors.ball_pairs(pos, radius, skin)
+        longest = int(np.max(np.diff(old.row_start))) if old is not None and \
+            old.row_start.shape[0] > 1 else 0
+        row_start, pair_j, other_start, other_pair = neighbors.ball_pairs(
+            pos, radius, skin, capacity=longest + 4)
         n, p = pos.shape[0], pair_j.shape[0]
         ang = _vec.angular_dim(self.dim)
         history = np.zeros((p, self.width))

@@ -94,19 +94,36 @@ def _packing_file(*key):
     root = pathlib.Path(__file__).parents[1]
     for name in PACKING_SOURCES:
         digest.update((root / name).read_bytes())
-    for fn in (_pack, fill_top):
+    for fn in (_pack, fill_top, _distribute, _settle_at_rest):
         digest.update(inspect.getsource(fn).encode())
     base = os.environ.get("GRANULAR_CACHE_DIR") or os.path.join(
         os.path.expanduser("~"), ".cache", "granular")
     return os.path.join(base, "packings", digest.hexdigest()[:16] + ".npz")
 
 
+#: How :func:`pack_column` builds a column: ``"distribute"`` (geometric, seconds) or
+#: ``"pour"`` (dynamic: minutes in 3D, seconds in 2D).
+PACKING_METHODS = ("distribute", "pour")
+
+#: The default method per dimension. Discs poured under gravity order into a denser
+#: packing (porosity 0.16-0.18 for cases 1-4) than the geometric one (0.17-0.18) and pour in
+#: seconds, and the calibration of rr_fric and restitution was made on them; spheres
+#: distribute in seconds what takes minutes to pour, at least as dense (docs/performance.md).
+DEFAULT_PACKING = {2: "pour", 3: "distribute"}
+
+
 def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
                 density=TABLE1["density"], seed=0, width=BOX_M[1], settle_model=None,
-                progress=False, threads=None, cache=True):
+                progress=False, threads=None, cache=True, method=None):
     """A settled, dense, random column of balls filling [0, L] x [0, width] x [0, H].
 
-    Balls with radii uniform in [r_min, ratio r_min] are placed on a loose, jittered,
+    ``method="distribute"`` (the default in 3D, :data:`DEFAULT_PACKING`) builds it as PFC does: the balls are placed at
+    random in the column and pushed apart until they no longer overlap, thinned where they
+    jam (:func:`granular.scenes.distribute.distribute_column`); then they settle under
+    gravity with Table 1's friction (the density is the geometric packing's, friction only
+    holds it) until at rest. Nothing falls, so it takes seconds.
+
+    ``method="pour"`` (the default in 2D): balls with radii uniform in [r_min, ratio r_min] are placed on a loose, jittered,
     staggered lattice tall enough to settle above H, poured frictionless (for a dense
     packing) into the column between the left wall and baffle 1, settled with local damping
     until at rest, then every ball whose top is above H is removed and the rest settles
@@ -119,14 +136,18 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
 
     Returns ``(pos, radius)``.
     """
+    method = DEFAULT_PACKING.get(dim, "pour") if method is None else method
+    if method not in PACKING_METHODS:
+        raise InputError(f"pack_column: method={method!r} must be one of {PACKING_METHODS}.")
     path = None
     if cache and settle_model is None:
-        path = _packing_file(dim, L, H, r_min, ratio, density, seed, width)
+        path = _packing_file(dim, L, H, r_min, ratio, density, seed, width, method)
         if os.path.exists(path):
             with np.load(path) as f:
                 return f["pos"], f["radius"]
-    pos, radius = _pack(dim, L, H, r_min, ratio, density, seed, width, settle_model,
-                        progress, threads)
+    pack = _pack if method == "pour" else _distribute
+    pos, radius = pack(dim, L, H, r_min, ratio, density, seed, width, settle_model,
+                       progress, threads)
     if path is not None:
         os.makedirs(os.path.dirname(path), exist_ok=True)
         tmp = f"{path}.{os.getpid()}.tmp.npz"
@@ -196,6 +217,40 @@ def _pack(dim, L, H, r_min, ratio, density, seed, width, settle_model, progress,
     return fill_top(pos, radius, dim, L, H, r_min, r_max, width, rng, settle)
 
 
+def _distribute(dim, L, H, r_min, ratio, density, seed, width, settle_model, progress,
+                threads):
+    from .distribute import distribute_column
+    rng = np.random.default_rng(seed)
+    extent = (L, H) if dim == 2 else (L, width, H)
+    pos, radius = distribute_column(rng, dim, extent, r_min, r_min * ratio)
+    model = settle_model or LinearModel(emod=TABLE1["emod"], kratio=TABLE1["kratio"],
+                                        fric=TABLE1["fric"])
+    pos = _settle_at_rest(pos, radius, dim, extent, density, model, progress, threads)
+    return pos, radius
+
+
+def _settle_at_rest(pos, radius, dim, extent, density, model, progress, threads,
+                    damping=0.7, at_least=0.05, at_most=0.5):
+    """Let the balls settle under gravity in the closed box of ``extent`` (its lid keeps
+    the top flat while the last overlaps relax) until their RMS
+    speed is below 1 % of the free-fall speed over the smallest radius (``at_least`` to
+    ``at_most`` seconds of model time); returns the positions. (The RMS, not the fastest:
+    a rattler, a ball caged without contacts, falls in its cage long after the packing
+    is at rest.)"""
+    scene = Scene(dim=dim)
+    scene.add_balls(pos, radius, density=density)
+    scene.add_wall(walls.box(np.zeros(dim), extent, open_top=False, name="column"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")              # the packing's own small overlaps
+        sim = Simulation(scene, model, local_damping=damping, max_initial_overlap=0.5,
+                         threads=threads)
+    sim.run(time=at_least, progress=progress)
+    v_rest = 0.01 * math.sqrt(2.0 * 9.81 * float(radius.min()))
+    while sim.time < at_most and np.sqrt(np.mean(sim.balls.vel ** 2) * dim) > v_rest:
+        sim.run(time=0.01)
+    return sim.balls.pos.copy()
+
+
 def fill_top(pos, radius, dim, L, H, r_min, r_max, width, rng, settle, passes=8):
     """Fill the pockets of the trimmed top: drop balls into them, settle the top band
     (the balls below it held fixed), trim at H again; repeat until a pass adds fewer than
@@ -241,16 +296,18 @@ def column_porosity(pos, radius, dim, L, H, width=BOX_M[1]):
 
 
 def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,
-                 rotation=True, progress=False, threads=None, baffle_velocity=None):
+                 rotation=True, progress=False, threads=None, baffle_velocity=None,
+                 packing=None):
     """The scene of a case: box, baffles and a settled column (baffle 1 still in place).
 
     ``scale`` multiplies the ball radii (``scale > 1``: fewer, larger balls).
+    ``packing`` is :func:`pack_column`'s method (default :data:`DEFAULT_PACKING`).
     Returns ``(scene, info)`` with ``info = dict(L, H, S, porosity, ...)``.
     """
     L, H, S = case_geometry(case, length, height)
     r_min = TABLE1["r_min"] * scale
     pos, radius = pack_column(dim, L, H, r_min=r_min, seed=seed, progress=progress,
-                              threads=threads)
+                              threads=threads, method=packing)
     scene = Scene(dim=dim, rotation=rotation)
     scene.add_balls(pos, radius, density=TABLE1["density"])
     for w in column_walls(dim, L, S, baffle_velocity=baffle_velocity):
