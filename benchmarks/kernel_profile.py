@@ -35,7 +35,7 @@ from granular.scenes.collapse import CALIBRATED, column_scene, default_model  # 
 STAGES = ("half_kick_and_drift", "advance_time", "update_neighbours", "contact_forces",
           "complete_velocities", "check_overlap")
 KERNELS = ("forces.ball_ball", "forces.ball_facet", "motion.gather", "motion.kick",
-           "motion.drift", "rebuild_neighbours")
+           "motion.kick_and_drift", "rebuild_neighbours")
 
 
 def column(case, scale, seed, warm):

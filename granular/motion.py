@@ -34,15 +34,15 @@ def _damped(f, v, alpha):
 
 @functools.lru_cache(maxsize=None)
 def motion_kernels(dim, rotation):
-    """Compiled ``(gather, kick, drift)`` kernels for one dimension.
+    """Compiled ``(gather, kick, kick_and_drift)`` kernels for one dimension.
 
     ``gather`` sums the pair and facet forces on each ball into ``force``/``torque``
     (Eq. (10), one body owns each sum, so the parallel loop has no races) and adds gravity.
     ``kick`` advances velocities by ``a dt_kick`` (Eq. (11)–Eq. (14)), returning the energy taken
     by local damping and the work of fixity constraints [J], and a bound on the next
-    step's length relative to each radius. ``drift`` moves the balls and
-    returns the largest displacement since the last neighbour build [m] (inf on NaN) and
-    the largest step length relative to the radius.
+    step's length relative to each radius. ``kick_and_drift`` is the first half kick
+    with the drift in the same pass: it moves the balls and returns the damping loss,
+    the fixity work and the largest displacement since the last neighbour build [m].
     """
 
     @pjit
@@ -69,55 +69,66 @@ def motion_kernels(dim, rotation):
             if rotation:
                 V.store_angular(torque, i, m, dim)
 
+    @inline
+    def kick_one(balls, i, alpha, dt_kick, dt_full):
+        """Ball i's velocity (and spin) advanced by ``a dt_kick`` (Eq. (11)–Eq. (14)), stored;
+        returns (new velocity, damping loss, fixity work, step bound / radius)."""
+        _, vel, omega, radius, mass, inertia, fixed, force, torque = balls
+        v = V.load(vel, i, dim)
+        f = V.load(force, i, dim)
+        w = V.load_angular(omega, i, dim) if rotation else V.ZERO
+        mo = V.load_angular(torque, i, dim) if rotation else V.ZERO
+        if fixed[i]:                                         # held velocity
+            return v, 0.0, -(V.dot(f, v) + V.dot(mo, w)) * dt_kick, \
+                V.norm(v) * dt_full / radius[i]
+        if alpha > 0.0:
+            fd = _damped(f, v, alpha)
+            md = _damped(mo, w, alpha) if rotation else V.ZERO
+        else:
+            fd = f
+            md = mo
+        v_new = V.add(v, V.scale(fd, dt_kick / mass[i]))      # Eq. (11)
+        V.store(vel, i, v_new, dim)
+        loss = 0.0
+        if alpha > 0.0:
+            v_mid = V.scale(V.add(v, v_new), 0.5)
+            loss -= V.dot(V.sub(fd, f), v_mid) * dt_kick
+        if rotation:
+            w_new = V.add(w, V.scale(md, dt_kick / inertia[i]))  # Eq. (12)–Eq. (14)
+            V.store_angular(omega, i, w_new, dim)
+            if alpha > 0.0:
+                w_mid = V.scale(V.add(w, w_new), 0.5)
+                loss -= V.dot(V.sub(md, mo), w_mid) * dt_kick
+        a = V.norm(V.scale(f, 0.5 * dt_full / mass[i]))
+        return v_new, loss, 0.0, (V.norm(v_new) + a) * dt_full / radius[i]
+
     @pjit
     def kick(balls, alpha, dt_kick, dt_full):
-        _, vel, omega, radius, mass, inertia, fixed, force, torque = balls
-        n = vel.shape[0]
+        n = balls[1].shape[0]
         damping_loss = 0.0
         fixity_work = 0.0
         step = 0.0
         for i in prange(n):
-            v = V.load(vel, i, dim)
-            f = V.load(force, i, dim)
-            w = V.load_angular(omega, i, dim) if rotation else V.ZERO
-            mo = V.load_angular(torque, i, dim) if rotation else V.ZERO
-            if fixed[i]:                                     # held velocity
-                fixity_work -= (V.dot(f, v) + V.dot(mo, w)) * dt_kick
-                step = max(step, V.norm(v) * dt_full / radius[i])
-                continue
-            if alpha > 0.0:
-                fd = _damped(f, v, alpha)
-                md = _damped(mo, w, alpha) if rotation else V.ZERO
-            else:
-                fd = f
-                md = mo
-            v_new = V.add(v, V.scale(fd, dt_kick / mass[i]))  # Eq. (11)
-            V.store(vel, i, v_new, dim)
-            loss = 0.0
-            if alpha > 0.0:
-                v_mid = V.scale(V.add(v, v_new), 0.5)
-                loss -= V.dot(V.sub(fd, f), v_mid) * dt_kick
-            if rotation:
-                w_new = V.add(w, V.scale(md, dt_kick / inertia[i]))  # Eq. (12)–Eq. (14)
-                V.store_angular(omega, i, w_new, dim)
-                if alpha > 0.0:
-                    w_mid = V.scale(V.add(w, w_new), 0.5)
-                    loss -= V.dot(V.sub(md, mo), w_mid) * dt_kick
-            else:
-                w_new = V.ZERO
+            _, loss, work, bound = kick_one(balls, i, alpha, dt_kick, dt_full)
             damping_loss += loss
-            a = V.norm(V.scale(f, 0.5 * dt_full / mass[i]))
-            step = max(step, (V.norm(v_new) + a) * dt_full / radius[i])
+            fixity_work += work
+            step = max(step, bound)
         return damping_loss, fixity_work, step
 
     @pjit
-    def drift(balls, pos_at_build, dt):
-        pos, vel, _, radius, _, _, _, _, _ = balls
+    def kick_and_drift(balls, alpha, dt, pos_at_build):
+        """The first half kick and the drift in one pass over the balls: v(t + dt/2),
+        x(t + dt). Returns the damping loss, the fixity work and the largest displacement
+        since the last neighbour build [m] (inf on NaN)."""
+        pos = balls[0]
         n = pos.shape[0]
+        damping_loss = 0.0
+        fixity_work = 0.0
         moved2 = 0.0
-        step = 0.0
         for i in prange(n):
-            v = V.load(vel, i, dim)
+            v, loss, work, _ = kick_one(balls, i, alpha, 0.5 * dt, dt)
+            damping_loss += loss
+            fixity_work += work
             x = V.add(V.load(pos, i, dim), V.scale(v, dt))
             V.store(pos, i, x, dim)
             d = V.sub(x, V.load(pos_at_build, i, dim))
@@ -125,10 +136,9 @@ def motion_kernels(dim, rotation):
             if not d2 < math.inf:                            # NaN or inf: force a check
                 d2 = math.inf
             moved2 = max(moved2, d2)
-            step = max(step, V.norm(v) * dt / radius[i])
-        return math.sqrt(moved2), step
+        return damping_loss, fixity_work, math.sqrt(moved2)
 
-    return gather, kick, drift
+    return gather, kick, kick_and_drift
 
 
 class LawOfMotion:
@@ -141,7 +151,7 @@ class LawOfMotion:
     """
 
     def __init__(self, dim, rotation, local_damping, max_step):
-        self.gather, self.kick, self.drift = motion_kernels(dim, rotation)
+        self.gather, self.kick, self.kick_and_drift = motion_kernels(dim, rotation)
         self.local_damping = local_damping
         self.max_step = max_step
         #: Bound on the next step's length / radius, from the last kick.
@@ -157,9 +167,9 @@ class LawOfMotion:
                 f"{self.next_step:.2f} of its radius (limit {self.max_step}); contacts "
                 f"could be missed or tunnelled. Reduce dt (now {dt:.3g} s) or the speeds; "
                 "the state is kept at this time.")
-        arrays = balls.arrays()
-        self._kick_half(arrays, dt, ledger)
-        moved, _ = self.drift(arrays, pos_at_build, dt)
+        loss, work, moved = self.kick_and_drift(balls.arrays(), self.local_damping, dt,
+                                                pos_at_build)
+        ledger.book_motion(loss, work)
         return moved
 
     def complete(self, balls, gravity, pairs, facets, dt, ledger):

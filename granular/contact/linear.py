@@ -19,7 +19,7 @@ from ..errors import InputError, checked_number
 from ..timestep import dashpot_factor
 from .law import ContactLaw, register_response
 from .rolling import effective_radius, rolling_law
-from .tangential import in_plane, twisted
+from .tangential import in_plane, twist_of, twisted
 
 #: The linear law's record in compiled code (all floats; ``deformable`` 1 for the
 #: deformability rule, 0 for direct stiffnesses).
@@ -294,8 +294,9 @@ def linear_response(law, c, history, src, dst, dt, dim, friction, rotation, roll
     ``0:dim``, the rolling moment after it."""
     kn, ks = stiffness(c.r_1, c.r_2, law, dim)
     old = V.load(history, src, dim) if friction else V.ZERO
+    turn = twist_of(c.normal, c.w_1, c.w_2, dt) if rotation and dim == 3 else (0.0, 0.0)
     if friction and rotation and dim == 3:
-        old = twisted(old, c.normal, c.w_1, c.w_2, dt)
+        old = twisted(old, c.normal, turn)
     force, new, fn, e_slip, e_dash = linear_law(c, old, kn, ks, law, dt, friction)
     e_strain = 0.5 * fn * c.delta                            # fn = kn delta
     if friction:
@@ -305,7 +306,7 @@ def linear_response(law, c, history, src, dst, dt, dim, friction, rotation, roll
     if rolling:
         m_old = V.load_angular_at(history, src, dim, dim)
         if dim == 3:                      # carried with the pair's spin, like the shear
-            m_old = twisted(m_old, c.normal, c.w_1, c.w_2, dt)
+            m_old = twisted(m_old, c.normal, turn)
         m_roll, e_roll, slip_roll = rolling_law(
             c.normal, V.sub(c.w_2, c.w_1), m_old, ks, effective_radius(c.r_1, c.r_2), fn,
             law.rr_fric, dt)

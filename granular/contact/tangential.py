@@ -3,8 +3,8 @@
 Between steps a contact's normal turns and the pair spins about it. The stored shear
 force (and a rolling moment) is carried along: turned into the current contact plane
 keeping its magnitude (:func:`in_plane`), and in 3D turned about the normal by the
-pair's mean spin about it (:func:`twisted`). Laws call these before the increment of
-Eq. (7)–Eq. (8).
+pair's mean spin about it (:func:`twist_of`, :func:`twisted`). Laws call these before the
+increment of Eq. (7)–Eq. (8).
 """
 import math
 
@@ -29,15 +29,22 @@ def in_plane(a, normal):
 
 
 @inline
-def twisted(shear, normal, w_1, w_2, dt):
-    """The stored shear force turned about the contact normal by the contact's mean spin
-    about it, ((w_1 + w_2) / 2 . n) dt: PFC's second rotation of the shear force, so that
-    a pair spinning rigidly about its line of centres carries its shear force along."""
-    phi = 0.5 * V.dot(V.add(w_1, w_2), normal) * dt
-    s, one_minus_c = _sin_versin(phi)
-    return V.add(V.sub(shear, V.scale(shear, one_minus_c)),
-                 V.add(V.scale(V.cross(normal, shear), s),
-                       V.scale(normal, V.dot(normal, shear) * one_minus_c)))
+def twist_of(normal, w_1, w_2, dt):
+    """The turn of a contact about its normal in one step, by the pair's mean spin about
+    it, ((w_1 + w_2) / 2 . n) dt: as (sin, 1 - cos) of the angle, for :func:`twisted`
+    (computed once per contact, it turns both the shear force and a rolling moment)."""
+    return _sin_versin(0.5 * V.dot(V.add(w_1, w_2), normal) * dt)
+
+
+@inline
+def twisted(a, normal, turn):
+    """``a`` (the stored shear force, or a rolling moment) turned about the contact normal
+    by ``turn`` = :func:`twist_of`: PFC's second rotation of the shear force, so that a
+    pair spinning rigidly about its line of centres carries its shear force along."""
+    s, one_minus_c = turn
+    return V.add(V.sub(a, V.scale(a, one_minus_c)),
+                 V.add(V.scale(V.cross(normal, a), s),
+                       V.scale(normal, V.dot(normal, a) * one_minus_c)))
 
 
 @inline

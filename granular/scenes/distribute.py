@@ -169,7 +169,7 @@ def _sweeps(pos, radius, lo, hi, skin, tolerance, count):
 
 
 def distribute_column(rng, dim, extent, r_min, r_max, solid_fraction=None, tolerance=1e-2):
-    """A dense random packing of balls with radii uniform in [r_min, r_max] [m] filling
+    """A dense random packing of balls with radii [m] uniform in [r_min, r_max] filling
     the box [0, extent] (extent: (L, H) or (L, W, H) [m]): balls at random centres, as
     many as fill ``solid_fraction`` (default a little above random close packing, so
     the relaxation jams and thins them), relaxed by :func:`relax_overlaps` until no
