@@ -12,6 +12,11 @@ fresh cache.
 It sits under ``$NUMBA_CACHE_DIR`` if set, else ``~/.cache/granular``.
 
 Set ``NUMBA_DISABLE_JIT=1`` to run every kernel as plain Python (coverage runs).
+
+Parallel kernels prefer numba's OpenMP threading layer to TBB (unless
+``NUMBA_THREADING_LAYER`` says otherwise): on the 3D collapse it ran the cycle 7 % faster
+at 2 threads, and TBB's pool (present wherever Debian's libtbb12 is, which LIGGGHTS
+pulls in) could spin for minutes in its finaliser when the process exits.
 """
 import functools
 import hashlib
@@ -41,6 +46,8 @@ def _cache_dir():
 
 CACHE_DIR = _cache_dir()
 numba.config.CACHE_DIR = CACHE_DIR
+if not os.environ.get("NUMBA_THREADING_LAYER"):
+    numba.config.THREADING_LAYER_PRIORITY = ["omp", "tbb", "workqueue"]
 
 njit = functools.partial(numba.njit, cache=True, error_model="numpy")
 pjit = functools.partial(numba.njit, cache=True, error_model="numpy", parallel=True)
