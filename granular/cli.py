@@ -62,6 +62,10 @@ def _bench(args):
                         repeats=args.repeats, cores=args.threads, full=args.full,
                         seeds=args.seeds, exe=exe, echo=print)
         return 0
+    if args.small:
+        from .tools.bench_small import run_small
+        run_small(steps=max(args.steps, 100), repeats=args.repeats, echo=print)
+        return 0
     if args.accuracy:
         from .tools.bench_accuracy import run_accuracy
         out = run_accuracy(dims=args.dims, echo=print)
@@ -176,6 +180,8 @@ def _add_bench(sub):
                    help="the settled 3D case-1 column in granular and LIGGGHTS, same steps")
     b.add_argument("--scaling", action="store_true",
                    help="cost per particle-step from 1e3 to 1e5 balls (first --threads value)")
+    b.add_argument("--small", action="store_true",
+                   help="the 2D main job's cycle, ns per particle-step, beside LAMMPS's")
     b.add_argument("--accuracy", action="store_true",
                    help="speed against error: timestep, skin and damping sweeps")
     b.add_argument("--case", type=int, default=1, choices=range(1, 7),

@@ -171,8 +171,7 @@ class Simulation:
 
     def rebuild_neighbours(self):
         """Exits handled, then new candidate lists for both kinds of contact now."""
-        exits.check_finite(self.balls, self.time)
-        exits.handle_exits(self)
+        exits.check_balls(self)
         if self.ledger.started:
             self.ledger.track_flow(self.balls)
         self.neighbours.rebuild(self.balls, self.ball_contacts, self.facet_contacts,

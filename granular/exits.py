@@ -1,16 +1,46 @@
 """The model domain: balls that leave it stop the run or are removed, and values that
 stop meaning anything (NaN, inf) stop the run."""
+import math
 import warnings
 
 import numpy as np
 
+from ._jit import pjit, prange
 from .errors import DomainError, InputError, StabilityError
+
+
+@pjit
+def _count_bad(pos, vel, lo, hi):
+    """(balls with a NaN or inf position or velocity, balls outside [lo, hi]) in one pass."""
+    n, dim = pos.shape
+    bad = 0
+    out = 0
+    for i in prange(n):
+        finite = True
+        away = False
+        for k in range(dim):
+            finite &= math.isfinite(pos[i, k]) and math.isfinite(vel[i, k])
+            away |= (pos[i, k] < lo[k]) | (pos[i, k] > hi[k])
+        bad += not finite
+        out += away and finite
+    return bad, out
 
 
 def outside(pos, domain):
     """Indices of the balls outside the box ``domain = (lo, hi)`` [m]."""
     lo, hi = domain
     return np.flatnonzero(np.any((pos < lo) | (pos > hi), axis=1))
+
+
+def check_balls(sim):
+    """At a neighbour rebuild: stop on NaN or inf (:func:`check_finite`), then handle the
+    balls that left the domain (:func:`handle_exits`). One compiled pass finds whether
+    there are any; the numpy checks run only when there are."""
+    bad, out = _count_bad(sim.balls.pos, sim.balls.vel, *sim.domain)
+    if bad:
+        check_finite(sim.balls, sim.time)
+    if out:
+        handle_exits(sim)
 
 
 def check_start(balls, domain):

@@ -73,3 +73,38 @@ def test_adopt_packing_puts_a_saved_packing_where_the_case_finds_it(tmp_path, mo
     assert np.array_equal(scene.balls.pos, pos)
     with pytest.raises(SystemExit, match="expected"):
         ap.main(["1", "3", "2", "0", str(saved)])
+
+
+def test_small_bench_kernels_are_the_cycles_own_calls():
+    """``granular bench --small``: one cycle's kernels called in a row advance the main job
+    exactly as one cycle does (same state after), so the 'kernels alone' figure times the
+    cycle's own work; the report gives both figures."""
+    from granular.tools import bench_small
+    a = bench_small.main_job()
+    b = bench_small.main_job()
+    a.run(steps=1)                                  # the rebuild after the withdrawal
+    b.run(steps=1)
+    rebuilds = a.rebuilds
+    a.run(steps=1)
+    bench_small._kernels_once(b)
+    assert a.rebuilds == rebuilds                   # (a cycle without a rebuild)
+    assert np.array_equal(a.balls.pos, b.balls.pos)
+    assert np.array_equal(a.balls.vel, b.balls.vel)
+    lines = []
+    out = bench_small.run_small(steps=20, repeats=1, echo=lines.append)
+    assert out["balls"] == len(a.balls) and out["cycle_ns"] > 0 and out["kernels_ns"] > 0
+    assert any("LAMMPS" in line for line in lines)
+
+
+def test_full_collapse_report_takes_the_speed_ratio_per_core_count():
+    """--vs-liggghts --full: the ratio is LIGGGHTS's wall time over granular's (above 1:
+    granular faster), the median over the seeds of each core count."""
+    from granular.tools import bench_liggghts
+    deposit = dict(particles=10, height_mm=1.0, length_mm=2.0, angle_deg=3.0, sim_time_s=1.0)
+    rows = [(seed, p, dict(deposit, wall_s=w), deposit, lw, 10)
+            for seed, p, w, lw in [(0, 1, 100.0, 150.0), (1, 1, 100.0, 110.0),
+                                   (2, 1, 100.0, 130.0), (0, 2, 50.0, 40.0)]]
+    lines = []
+    bench_liggghts._echo_deposits(rows, [1, 2], lines.append)
+    assert any(line.startswith("  1 core(s): granular 1.30 x") for line in lines), lines
+    assert any(line.startswith("  2 core(s): granular 0.80 x") for line in lines), lines

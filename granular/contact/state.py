@@ -117,14 +117,18 @@ class BallContacts(_ContactState):
         self.width = sum(width for _, width in columns)
         self.rotation = rotation
         self.arrays = None
+        self._cell = (None, None, None)
 
     def rebuild(self, pos, radius, skin):
         """New candidates within R_i + R_j + skin; history carried by pair key (i, j)."""
         old = self.arrays
         longest = int(np.max(np.diff(old.row_start))) if old is not None and \
             old.row_start.shape[0] > 1 else 0
+        if self._cell[0] is not radius or self._cell[1] != skin:   # radii changed
+            self._cell = (radius, skin, neighbors.cell_size_for(radius, skin)
+                          if radius.shape[0] else 1.0)
         row_start, pair_j, other_start, other_pair = neighbors.ball_pairs(
-            pos, radius, skin, capacity=longest + 4)
+            pos, radius, skin, cell=self._cell[2], capacity=longest + 4)
         n, p = pos.shape[0], pair_j.shape[0]
         ang = _vec.angular_dim(self.dim)
         history = np.zeros((p, self.width))

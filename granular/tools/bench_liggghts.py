@@ -107,8 +107,8 @@ def run_vs_liggghts(case=1, scale=1.0, seed=0, steps=300, repeats=3, cores=(1, 2
     cores : sequence of int
         numba threads for granular, MPI ranks for LIGGGHTS.
     full : bool
-        Also run the whole collapse in both engines and compare the deposits
-        (:func:`full_collapse`), for each packing seed of ``seeds``.
+        Also run the whole collapse to rest in both engines at each core count and compare
+        the wall times and deposits (:func:`full_collapse`), for each seed of ``seeds``.
     exe : str, optional
         The LIGGGHTS executable (default: :func:`find_liggghts`).
     echo : callable, optional
@@ -142,7 +142,7 @@ def run_vs_liggghts(case=1, scale=1.0, seed=0, steps=300, repeats=3, cores=(1, 2
     _echo_rate_table(ours, theirs, cores, echo)
     out = dict(balls=len(scene.balls), ours=ours, theirs=theirs)
     if full:
-        out["deposits"] = full_collapse(exe, case, scale, seeds, model, max(cores), work,
+        out["deposits"] = full_collapse(exe, case, scale, seeds, model, cores, work,
                                         echo=echo)
     shutil.rmtree(work, ignore_errors=True)
     return out
@@ -211,34 +211,50 @@ def liggghts_deposit(exe, work, case, scale, seed, sim_time, ranks, model=None):
 
 
 def full_collapse(exe, case, scale, seeds, model, cores, work, echo=None):
-    """Run the whole collapse of ``case`` in both engines, once per packing seed; returns
-    ``[(seed, ours, theirs, LIGGGHTS wall seconds, LIGGGHTS balls)]`` (``ours`` as
-    :func:`granular.scenes.collapse.run_collapse`'s result, ``theirs`` as
-    :func:`granular.scenes.collapse.measure_deposit`'s). ``echo`` is given the report's
-    lines."""
+    """Run the whole collapse of ``case`` to rest in both engines, once per packing seed
+    and core count (granular on that many threads, LIGGGHTS on that many ranks, in turn);
+    returns ``[(seed, cores, ours, theirs, LIGGGHTS wall seconds, LIGGGHTS balls)]``
+    (``ours`` as :func:`granular.scenes.collapse.run_collapse`'s result, ``theirs`` as
+    :func:`granular.scenes.collapse.measure_deposit`'s). LIGGGHTS runs for the model time
+    granular took to come to rest. ``echo`` is given the report's lines."""
     from ..scenes.collapse import run_collapse
     echo = echo or (lambda *_: None)
-    echo(f"\n  full collapse (granular on its default threads, LIGGGHTS on {cores} ranks):")
+    cores = [cores] if isinstance(cores, int) else list(cores)
+    echo(f"\n  whole collapse to rest, {', '.join(map(str, cores))} cores "
+         "(granular threads, LIGGGHTS ranks), alternated:")
     rows = []
     for seed in seeds:
-        _, ours = run_collapse(case=case, dim=3, scale=scale, seed=seed, model=model)
-        theirs, n, _, wall = liggghts_deposit(exe, os.path.join(work, f"full{seed}"),
-                                              case, scale, seed,
-                                              ours["sim_time_s"], cores, model)
-        rows.append((seed, ours, theirs, wall, n))
-    echo(f"  {'seed':>4s} {'engine':>9s} {'balls':>6s} {'H mm':>6s} {'L mm':>6s} "
+        for p in cores:
+            _, ours = run_collapse(case=case, dim=3, scale=scale, seed=seed, model=model,
+                                   threads=p)
+            theirs, n, _, wall = liggghts_deposit(exe, os.path.join(work, f"full{seed}-{p}"),
+                                                  case, scale, seed, ours["sim_time_s"], p,
+                                                  model)
+            rows.append((seed, p, ours, theirs, wall, n))
+    _echo_deposits(rows, cores, echo)
+    return rows
+
+
+def _echo_deposits(rows, cores, echo):
+    """Both engines' deposits and wall times to rest, and the speed ratio per core count."""
+    echo(f"  {'seed':>4s} {'cores':>5s} {'engine':>9s} {'balls':>6s} {'H mm':>6s} {'L mm':>6s} "
          f"{'angle':>6s} {'sim s':>6s} {'wall s':>7s}")
-    for seed, ours, theirs, wall, n in rows:
-        echo(f"  {seed:4d} {'granular':>9s} {ours['particles']:6d} {ours['height_mm']:6.0f} "
-             f"{ours['length_mm']:6.0f} {ours['angle_deg']:6.1f} {ours['sim_time_s']:6.2f} "
-             f"{ours['wall_s']:7.0f}")
-        echo(f"  {seed:4d} {'LIGGGHTS':>9s} {n:6d} {theirs['height_mm']:6.0f} "
-             f"{theirs['length_mm']:6.0f} {theirs['angle_deg']:6.1f} {ours['sim_time_s']:6.2f} "
-             f"{wall:7.0f}")
-    if len(rows) > 1:
+    for seed, p, ours, theirs, wall, n in rows:
+        echo(f"  {seed:4d} {p:5d} {'granular':>9s} {ours['particles']:6d} "
+             f"{ours['height_mm']:6.0f} {ours['length_mm']:6.0f} {ours['angle_deg']:6.1f} "
+             f"{ours['sim_time_s']:6.2f} {ours['wall_s']:7.0f}")
+        echo(f"  {seed:4d} {p:5d} {'LIGGGHTS':>9s} {n:6d} {theirs['height_mm']:6.0f} "
+             f"{theirs['length_mm']:6.0f} {theirs['angle_deg']:6.1f} "
+             f"{ours['sim_time_s']:6.2f} {wall:7.0f}")
+    for p in cores:
+        ratios = [wall / r[2]["wall_s"] for r in rows if r[1] == p for wall in [r[4]]]
+        echo(f"  {p} core(s): granular {statistics.median(ratios):.2f} x LIGGGHTS's speed "
+             f"to rest (median of {len(ratios)}: {', '.join(f'{x:.2f}' for x in ratios)})")
+    seeds = sorted({r[0] for r in rows})
+    if len(seeds) > 1:
+        first = [r for r in rows if r[1] == rows[0][1]]
         for key in ("height_mm", "length_mm", "angle_deg"):
-            o = np.array([r[1][key] for r in rows])
-            g = np.array([r[2][key] for r in rows])
+            o = np.array([r[2][key] for r in first])
+            g = np.array([r[3][key] for r in first])
             echo(f"  {key}: granular {o.mean():.1f} ± {o.std():.1f}, LIGGGHTS "
                  f"{g.mean():.1f} ± {g.std():.1f} (mean ± scatter over seeds)")
-    return rows
