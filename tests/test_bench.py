@@ -108,3 +108,16 @@ def test_full_collapse_report_takes_the_speed_ratio_per_core_count():
     bench_liggghts._echo_deposits(rows, [1, 2], lines.append)
     assert any(line.startswith("  1 core(s): granular 1.30 x") for line in lines), lines
     assert any(line.startswith("  2 core(s): granular 0.80 x") for line in lines), lines
+
+
+def test_small_bench_kernels_alone_keep_the_run_sound():
+    """Many cycles of kernels alone rebuild the neighbour lists when due, as the cycle
+    does: the run stays sound and equal to the cycle's."""
+    from granular.tools import bench_small
+    a = bench_small.main_job()
+    b = bench_small.main_job()
+    a.run(steps=400)
+    for _ in range(400):
+        bench_small._kernels_once(b)
+    assert b.rebuilds == a.rebuilds > 2
+    assert np.array_equal(a.balls.pos, b.balls.pos)

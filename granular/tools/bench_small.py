@@ -31,11 +31,17 @@ def main_job(case=1, dim=2, threads=1):
 
 
 def _kernels_once(sim):
-    """One cycle's compiled calls, in a row, without the stages around them."""
+    """One cycle's compiled calls in a row, without the stages' Python around them (and
+    the neighbour rebuild when one is due, as the cycle does): the state advances as in
+    :meth:`Simulation.cycle`, the ledger is not booked."""
     arrays = sim.balls.arrays()
     motion, forces = sim.motion, sim.forces
+    _, _, sim.neighbours.moved = motion.kick_and_drift(arrays, motion.local_damping, sim.dt,
+                                                       sim.neighbours.pos_at_build)
+    if sim.neighbours.due(sim.walls.moved):
+        sim.rebuild_neighbours()
+        arrays = sim.balls.arrays()
     pairs, facets = sim.ball_contacts.packed, sim.facet_contacts.packed
-    motion.kick_and_drift(arrays, motion.local_damping, sim.dt, sim.neighbours.pos_at_build)
     forces.ball_ball(arrays, pairs, forces.record, sim.dt)
     forces.ball_facet(arrays, facets, sim.walls.arrays(), forces.record, sim.dt)
     motion.gather(arrays, sim.gravity, pairs, facets)
@@ -46,8 +52,9 @@ def run_small(steps=2000, repeats=3, echo=None):
     """ns per particle-step of the main job's cycles and of its kernels alone; returns
     ``dict(balls, cycle_ns, kernels_ns, lammps_ns)`` (medians)."""
     echo = echo or (lambda *_: None)
-    sim = main_job()
+    sim, bare = main_job(), main_job()               # the same start, one run each way
     sim.run(steps=20)                                # compiled, moving
+    bare.run(steps=20)
     n = len(sim.balls)
     cycle, kernels = [], []
     for _ in range(repeats):                         # alternated
@@ -56,7 +63,7 @@ def run_small(steps=2000, repeats=3, echo=None):
         cycle.append((time.perf_counter() - t) / (steps * n) * 1e9)
         t = time.perf_counter()
         for _ in range(steps):
-            _kernels_once(sim)
+            _kernels_once(bare)
         kernels.append((time.perf_counter() - t) / (steps * n) * 1e9)
     out = dict(balls=n, cycle_ns=statistics.median(cycle),
                kernels_ns=statistics.median(kernels), lammps_ns=LAMMPS_NS)
@@ -66,7 +73,7 @@ def run_small(steps=2000, repeats=3, echo=None):
          f"({out['cycle_ns'] * n / 1e3:.0f} us per cycle; runs "
          f"{', '.join(f'{x:.0f}' for x in cycle)})")
     echo(f"  kernels alone   {out['kernels_ns']:6.0f} ns per particle-step "
-         f"(the rest, {out['cycle_ns'] - out['kernels_ns']:.0f}, is the stages' Python "
-         "and rebuilds)")
+         f"(with the rebuilds; the rest, {out['cycle_ns'] - out['kernels_ns']:.0f}, is "
+         "the stages' Python)")
     echo(f"  LAMMPS          {LAMMPS_NS:6.0f} ns per particle-step (508 discs; issue 13)")
     return out
