@@ -75,3 +75,16 @@ def test_a_bad_option_is_answered_in_one_line_with_status_2():
     proc = subprocess.run([sys.executable, "-m", "granular.cli", "bench", "--dims", "two"],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "argument --dims: invalid" in proc.stderr
+    proc = subprocess.run([sys.executable, "-m", "granular.cli", "collapse", "--packing",
+                           "rain"], capture_output=True, text=True)
+    assert proc.returncode == 2 and "argument --packing: invalid choice" in proc.stderr
+
+
+def test_collapse_job_takes_the_packing_method(tmp_path, monkeypatch):
+    """run_collapse_job(packing=...) reaches pack_column: a 2D column distributed instead
+    of poured has another count of discs."""
+    from granular.tools.collapse import run_collapse_job
+    monkeypatch.setenv("GRANULAR_CACHE_DIR", str(tmp_path))
+    _, poured = run_collapse_job(scale=3.0, max_time=0.01)
+    _, spread = run_collapse_job(scale=3.0, max_time=0.01, packing="distribute")
+    assert poured["particles"] != spread["particles"]

@@ -105,10 +105,10 @@ def _packing_file(*key):
 #: ``"pour"`` (dynamic: minutes in 3D, seconds in 2D).
 PACKING_METHODS = ("distribute", "pour")
 
-#: The default method per dimension. Discs poured under gravity order into a denser
-#: packing (porosity 0.16-0.18 for cases 1-4) than the geometric one (0.17-0.18) and pour in
-#: seconds, and the calibration of rr_fric and restitution was made on them; spheres
-#: distribute in seconds what takes minutes to pour, at least as dense (docs/performance.md).
+#: The default method per dimension. Discs poured under gravity pack denser (porosity
+#: 0.159-0.181 for cases 1, 3 and 4) than distributed (0.173-0.184) and pour in seconds,
+#: and the calibration of rr_fric and restitution was made on them; spheres distribute in
+#: seconds what takes minutes to pour, as dense at full size (docs/performance.md).
 DEFAULT_PACKING = {2: "pour", 3: "distribute"}
 
 
@@ -404,19 +404,20 @@ def baffle_clear_time(H, r_max, baffle_speed):
 def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, model=None,
                  local_damping=0.0, baffle_speed=None, max_time=None, check_every=0.05,
                  rest_energy=0.01, progress=False, rotation=True, threads=None, safety=0.5,
-                 skin=None):
+                 skin=None, packing=None):
     """Build a case, withdraw baffle 1, run until the deposit rests; measure it.
 
     ``model`` defaults to Table 1 with the :data:`CALIBRATED` rolling resistance and
     restitution (the main job's model). ``safety`` (timestep as a fraction of the
-    critical one) and ``skin`` [m] go to the :class:`~granular.cycle.Simulation`.
+    critical one) and ``skin`` [m] go to the :class:`~granular.cycle.Simulation`;
+    ``packing`` is :func:`pack_column`'s method (default :data:`DEFAULT_PACKING`).
 
     Returns ``(sim, result)``; ``result`` holds the measurements, the end reason
     (``'rest'``, ``'time cap'`` or ``'interrupted'``) and run statistics.
     """
     import time as _time
     scene, info = column_scene(case, dim, scale, length, height, seed, rotation=rotation,
-                               threads=threads,
+                               threads=threads, packing=packing,
                                baffle_velocity=walls.lift(baffle_speed, dim) if baffle_speed
                                else None)
     model = model or default_model(**CALIBRATED)

@@ -18,7 +18,7 @@ DEFAULT_RESTITUTION = CALIBRATED["restitution"]
 def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, seed=0,
                      rr_fric=DEFAULT_RR_FRIC, restitution=DEFAULT_RESTITUTION, fric=None,
                      local_damping=0.0, baffle_speed=None, max_time=None, threads=None,
-                     json_path=None, progress=False):
+                     json_path=None, progress=False, packing=None):
     """Run a case's collapse with the main job's model; returns ``(sim, result)``.
 
     With no arguments this is ``granular collapse``: case 1 in 2D at the paper's size,
@@ -55,6 +55,8 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
         Write :func:`json_record` of the result to this file.
     progress : bool
         Show a progress bar.
+    packing : {"distribute", "pour"}, optional
+        How the column is packed (default: distributed in 3D, poured in 2D).
 
     Returns
     -------
@@ -67,7 +69,8 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
     sim, result = run_collapse(case=case, dim=dim, scale=scale, length=_metres(length_mm),
                                height=_metres(height_mm), seed=seed, model=model,
                                local_damping=local_damping, baffle_speed=baffle_speed,
-                               max_time=max_time, progress=progress, threads=threads)
+                               max_time=max_time, progress=progress, threads=threads,
+                               packing=packing)
     if json_path:
         with open(json_path, "w") as f:
             json.dump(json_record(result), f, indent=2)
