@@ -100,8 +100,9 @@ def _bin_balls(pos, radius, lo, cell, counts, bits):
 
     ``cell_of`` is each ball's linear cell key; ``balls[bucket_start[b]:bucket_start[b+1]]``
     are the balls of bucket b in index order, and ``at``/``sorted_r``/``sorted_key`` their
-    positions, radii and cell keys in that order, so a scan of a cell reads memory in sequence. A hashed bucket may
-    hold several cells: its scan skips balls whose key is not the cell it looks for.
+    positions, radii and cell keys in that order, so a scan of a cell reads memory in
+    sequence. A hashed bucket may hold several cells: its scan skips balls whose key is not
+    the cell it looks for.
     """
     n, dim = pos.shape
     nbucket = counts[0] * counts[1] * counts[2] if bits < 0 else 1 << bits
@@ -167,9 +168,10 @@ def _scan_pairs(pos, radius, skin, grid, found, count):
     """The pairs owned by each ball: ``found[i, :count[i]]`` (complete when
     ``count[i] < found.shape[1]``; ``count[i]`` is the true number).
 
-    ``grid`` = (cell, counts, bits) and the arrays of :func:`_bin_balls`. Balls are taken in cell order (neighbours in turn search the same
-    cells, which stay in cache); on a dense grid the cells of a row along x are one run
-    of the sorted balls, scanned in one loop.
+    ``grid`` = (cell, counts, bits) and the arrays of :func:`_bin_balls`. Balls are taken
+    in cell order (neighbours in turn search the same cells, which stay in cache); on a
+    dense grid the cells of a row along x are one run of the sorted balls, scanned in one
+    loop.
     """
     cell, counts, bits, cell_of, cell_start, cell_balls, _, _, _ = grid
     n, dim = pos.shape

@@ -94,7 +94,7 @@ def _packing_file(*key):
     root = pathlib.Path(__file__).parents[1]
     for name in PACKING_SOURCES:
         digest.update((root / name).read_bytes())
-    for fn in (_pack, fill_top, _distribute, _settle_at_rest):
+    for fn in (_pack, fill_top, _distribute, _settle_at_rest, _settle):
         digest.update(inspect.getsource(fn).encode())
     base = os.environ.get("GRANULAR_CACHE_DIR") or os.path.join(
         os.path.expanduser("~"), ".cache", "granular")
@@ -117,18 +117,19 @@ def pack_column(dim, L, H, r_min=TABLE1["r_min"], ratio=TABLE1["ratio"],
                 progress=False, threads=None, cache=True, method=None):
     """A settled, dense, random column of balls filling [0, L] x [0, width] x [0, H].
 
-    ``method="distribute"`` (the default in 3D, :data:`DEFAULT_PACKING`) builds it as PFC does: the balls are placed at
-    random in the column and pushed apart until they no longer overlap, thinned where they
-    jam (:func:`granular.scenes.distribute.distribute_column`); then they settle under
-    gravity with Table 1's friction (the density is the geometric packing's, friction only
-    holds it) until at rest. Nothing falls, so it takes seconds.
+    ``method="distribute"`` (the default in 3D, :data:`DEFAULT_PACKING`) builds it as PFC
+    does: the balls are placed at random in the column and pushed apart until they no
+    longer overlap, thinned where they jam
+    (:func:`granular.scenes.distribute.distribute_column`); then they settle under gravity
+    with Table 1's friction (the density is the geometric packing's, friction only holds
+    it) until at rest. Nothing falls, so it takes seconds.
 
-    ``method="pour"`` (the default in 2D): balls with radii uniform in [r_min, ratio r_min] are placed on a loose, jittered,
-    staggered lattice tall enough to settle above H, poured frictionless (for a dense
-    packing) into the column between the left wall and baffle 1, settled with local damping
-    until at rest, then every ball whose top is above H is removed and the rest settles
-    again. The rough top left by the trim is then filled (:func:`fill_top`): every ball
-    of the column lies below H. Deterministic for a seed.
+    ``method="pour"`` (the default in 2D): balls with radii uniform in [r_min, ratio r_min]
+    are placed on a loose, jittered, staggered lattice tall enough to settle above H,
+    poured frictionless (for a dense packing) into the column between the left wall and
+    baffle 1, settled with local damping until at rest, then every ball whose top is above
+    H is removed and the rest settles again. The rough top left by the trim is then filled
+    (:func:`fill_top`): every ball of the column lies below H. Deterministic for a seed.
 
     With ``cache`` (and no ``settle_model``), the packing is kept in
     ``$GRANULAR_CACHE_DIR`` (default ``~/.cache/granular``)``/packings`` and reused by
@@ -190,21 +191,15 @@ def _pack(dim, L, H, r_min, ratio, density, seed, width, settle_model, progress,
 
     damping = 0.3
 
+    v_rest = 0.01 * math.sqrt(2.0 * 9.81 * r_min)
+
     def settle(p, r, seconds, fixed=False):
         """Settle until the fastest ball is below 1 % of the free-fall speed over one
         radius (at least ``seconds``, at most three times that)."""
-        scene = Scene(dim=dim)
-        scene.add_balls(p, r, density=density, fixed=fixed)
-        scene.add_wall(walls.box(np.zeros(dim), box_hi, name="column"))
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")          # a settled pile's own overlaps
-            sim = Simulation(scene, model, local_damping=damping, max_initial_overlap=0.5,
-                             threads=threads)
-        sim.run(time=seconds, progress=progress)
-        v_rest = 0.01 * math.sqrt(2.0 * 9.81 * r_min)
-        while sim.time < 3.0 * seconds and np.abs(sim.balls.vel).max() > v_rest:
-            sim.run(time=0.05)
-        return sim.balls.pos.copy()
+        return _settle(p, r, walls.box(np.zeros(dim), box_hi, name="column"), model,
+                       dict(density=density, damping=damping, seconds=(seconds, 3.0 * seconds),
+                            chunk=0.05, moving=lambda v: np.abs(v).max() > v_rest),
+                       fixed, progress, threads)
 
     # Local damping slows free fall to g (1 - alpha): the fall takes that much longer.
     fall = math.sqrt(2.0 * fill_height / (9.81 * (1.0 - damping)))
@@ -229,25 +224,36 @@ def _distribute(dim, L, H, r_min, ratio, density, seed, width, settle_model, pro
     return pos, radius
 
 
-def _settle_at_rest(pos, radius, dim, extent, density, model, progress, threads,
-                    damping=0.7, at_least=0.05, at_most=0.5):
-    """Let the balls settle under gravity in the closed box of ``extent`` (its lid keeps
-    the top flat while the last overlaps relax) until their RMS
-    speed is below 1 % of the free-fall speed over the smallest radius (``at_least`` to
-    ``at_most`` seconds of model time); returns the positions. (The RMS, not the fastest:
-    a rattler, a ball caged without contacts, falls in its cage long after the packing
-    is at rest.)"""
-    scene = Scene(dim=dim)
-    scene.add_balls(pos, radius, density=density)
-    scene.add_wall(walls.box(np.zeros(dim), extent, open_top=False, name="column"))
+def _settle_at_rest(pos, radius, dim, extent, density, model, progress, threads):
+    """Let the distributed balls settle under gravity in the closed box of ``extent`` (its
+    lid keeps the top flat while the last overlaps relax), with local damping 0.7, until
+    their RMS speed is below 1 % of the free-fall speed over the smallest radius (0.05 to
+    0.5 s of model time); returns the positions. (The RMS, not the fastest: a rattler, a
+    ball caged without contacts, falls in its cage long after the packing is at rest.)"""
+    v_rest = 0.01 * math.sqrt(2.0 * 9.81 * float(radius.min()))
+    return _settle(pos, radius, walls.box(np.zeros(dim), extent, open_top=False,
+                                          name="column"), model,
+                   dict(density=density, damping=0.7, seconds=(0.05, 0.5), chunk=0.01,
+                        moving=lambda v: np.sqrt(np.mean(v ** 2) * dim) > v_rest),
+                   False, progress, threads)
+
+
+def _settle(pos, radius, box, model, how, fixed, progress, threads):
+    """The balls in ``box`` (a Wall) under gravity, run for ``how["seconds"] = (at
+    least, at most)`` of model time, in chunks of ``how["chunk"]`` [s] after the first
+    while ``how["moving"](velocities)``; ``how`` also gives the ``density`` and the local
+    ``damping``. Returns the positions (both packing methods settle through it)."""
+    scene = Scene(dim=pos.shape[1])
+    scene.add_balls(pos, radius, density=how["density"], fixed=fixed)
+    scene.add_wall(box)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")              # the packing's own small overlaps
-        sim = Simulation(scene, model, local_damping=damping, max_initial_overlap=0.5,
-                         threads=threads)
+        sim = Simulation(scene, model, local_damping=how["damping"],
+                         max_initial_overlap=0.5, threads=threads)
+    at_least, at_most = how["seconds"]
     sim.run(time=at_least, progress=progress)
-    v_rest = 0.01 * math.sqrt(2.0 * 9.81 * float(radius.min()))
-    while sim.time < at_most and np.sqrt(np.mean(sim.balls.vel ** 2) * dim) > v_rest:
-        sim.run(time=0.01)
+    while sim.time < at_most and how["moving"](sim.balls.vel):
+        sim.run(time=how["chunk"])
     return sim.balls.pos.copy()
 
 
