@@ -18,11 +18,12 @@ from .contact.linear import LinearModel
 from .cycle import Simulation
 from .errors import DomainError, GranularError, InputError, StabilityError
 from .scene import Balls, Scene
+from .sleep import Deactivation
 from .timestep import contact_duration, critical_timestep, restitution
 from .walls import Wall
 
 __version__ = "0.1.0"
 
-__all__ = ["Scene", "Balls", "Simulation", "LinearModel", "Wall", "walls",
+__all__ = ["Scene", "Balls", "Simulation", "LinearModel", "Wall", "walls", "Deactivation",
            "critical_timestep", "contact_duration", "restitution",
            "GranularError", "InputError", "StabilityError", "DomainError", "__version__"]

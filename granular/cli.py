@@ -30,7 +30,8 @@ def _collapse(args):
         height_mm=args.height_mm, seed=args.seed, rr_fric=args.rr_fric,
         restitution=args.restitution, fric=args.fric, local_damping=args.local_damping,
         baffle_speed=args.baffle_speed, max_time=args.max_time, threads=args.threads,
-        json_path=args.json, progress=not args.quiet, packing=args.packing)
+        json_path=args.json, progress=not args.quiet, packing=args.packing,
+        deactivation=True if args.deactivate else None)
     print(collapse_summary(result))
     if args.plot:
         from .viz import collapse_figure
@@ -145,6 +146,8 @@ def _add_collapse(sub):
                    help="threads for the kernels (default: 1 below 4000 balls, else all)")
     c.add_argument("--packing", default=None, choices=("distribute", "pour"),
                    help="how the column is packed (default: distribute in 3D, pour in 2D)")
+    c.add_argument("--deactivate", action="store_true",
+                   help="put resting balls to sleep (faster; changes the results slightly)")
     c.add_argument("--json", default=None, help="write the results as JSON")
     c.add_argument("--plot", default="collapse.png", help="figure file ('' for none)")
     c.add_argument("--quiet", action="store_true")

@@ -29,7 +29,7 @@ from .events import Events
 from .ledger import ENERGY_KEYS, EnergyLedger
 from .motion import LawOfMotion
 from .neighbors import UpdateNeighbours
-from .options import check_options, skin_for, timestep_for
+from .options import check_deactivation, check_options, skin_for, timestep_for
 from .overlaps import check_overlap, initial_overlaps
 from .running import run_cycles, steps_for, thread_count, threads_set
 from .scene import Scene
@@ -75,6 +75,9 @@ class Simulation:
     threads : int, optional
         Threads for the compiled kernels. Default: 1 below :data:`PARALLEL_MIN_BALLS`
         balls, else all of numba's threads. Results do not depend on it.
+    deactivation : Deactivation or True, optional
+        Put resting balls to sleep (:mod:`granular.sleep`; True: the default
+        :class:`~granular.sleep.Deactivation`). Off by default: it changes the results.
 
     Attributes
     ----------
@@ -89,9 +92,10 @@ class Simulation:
 
     def __init__(self, scene, model, *, dt=None, skin=None, local_damping=0.0, safety=0.5,
                  force_dt=False, on_exit="error", max_overlap=0.5, max_step=0.5,
-                 max_initial_overlap=0.25, threads=None):
+                 max_initial_overlap=0.25, threads=None, deactivation=None):
         check_options(scene, model, on_exit, local_damping, safety, max_overlap, max_step,
                        max_initial_overlap)
+        deactivation = check_deactivation(deactivation)
         self.dim = scene.dim
         self.model = model
         self.balls = scene.balls.copy()
@@ -113,11 +117,15 @@ class Simulation:
         self.dt = timestep_for(dt, safety, self.dt_critical, force_dt)
         self.threads = thread_count(threads, len(self.balls), PARALLEL_MIN_BALLS)
         columns = model.history_columns(self.dim)
-        self.ball_contacts = BallContacts(self.dim, columns, self.rotation)
+        sleeping = deactivation is not None
+        self.ball_contacts = BallContacts(self.dim, tuple(columns), self.rotation, sleeping)
         self.facet_contacts = FacetContacts(self.dim, columns, self.rotation)
         self.motion = LawOfMotion(self.dim, self.rotation, float(local_damping),
                                   float(max_step))
-        self.forces = ContactForces(self.dim, model, self.rotation)
+        self.forces = ContactForces(self.dim, model, self.rotation, sleeping)
+        #: The sleep state (:class:`~granular.sleep.Sleep`), None without deactivation.
+        self.sleep = self.forces.sleep = None if deactivation is None else \
+            deactivation.start(self.balls, self.gravity, self.dt)
         self.ledger = EnergyLedger(self.gravity, self.rotation)
         with threads_set(self.threads):
             self.rebuild_neighbours()
@@ -142,10 +150,12 @@ class Simulation:
         self.contact_forces()        # Eq. (1)–Eq. (10) at x(t + dt): F(t + dt)
         self.complete_velocities()   # Eq. (11)–Eq. (14): v(t + dt)
         self.check_overlap()         # refuse with the completed step kept
+        self.deactivate_resting()    # opt-in: resting balls sleep, stirred ones wake
 
     def half_kick_and_drift(self):
         self.neighbours.moved = self.motion.half_kick_and_drift(
-            self.balls, self.neighbours.pos_at_build, self.dt, self.time, self.ledger)
+            self.balls, self.neighbours.pos_at_build, self.dt, self.time, self.ledger,
+            self.sleep and self.sleep.held)
 
     def advance_time(self):
         self.time += self.dt
@@ -164,10 +174,17 @@ class Simulation:
 
     def complete_velocities(self):
         self.motion.complete(self.balls, self.gravity, self.ball_contacts.packed,
-                             self.facet_contacts.packed, self.dt, self.ledger)
+                             self.facet_contacts.packed, self.dt, self.ledger,
+                             self.sleep and self.sleep.held)
 
     def check_overlap(self):
         check_overlap(self.forces.worst_overlap, self.max_overlap, self.time)
+
+    def deactivate_resting(self):
+        if self.sleep is not None:
+            stopped = self.sleep.update(self.balls, self.ball_contacts.arrays,
+                                        self.facet_contacts.arrays, self.walls)
+            self.ledger.book_motion(stopped, 0.0)
 
     def rebuild_neighbours(self):
         """Exits handled, then new candidate lists for both kinds of contact now."""
@@ -201,6 +218,8 @@ class Simulation:
         self.ledger.book_wall_removal(self._wall_strain(index))
         self.walls.remove(index)
         self.neighbours.stale = True
+        if self.sleep is not None:
+            self.sleep.wake(self.balls.fixed)
 
     def _wall_strain(self, index):
         """Strain energy [J] stored in the current contacts of wall ``index``."""

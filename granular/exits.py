@@ -84,3 +84,5 @@ def handle_exits(sim):
         if state.arrays is not None:
             state.renumber(keep)
     sim.balls.keep(keep)
+    if sim.sleep is not None:
+        sim.sleep.renumber(keep, sim.balls.fixed)

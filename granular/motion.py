@@ -157,9 +157,10 @@ class LawOfMotion:
         #: Bound on the next step's length / radius, from the last kick.
         self.next_step = 0.0
 
-    def half_kick_and_drift(self, balls, pos_at_build, dt, time, ledger):
+    def half_kick_and_drift(self, balls, pos_at_build, dt, time, ledger, held=None):
         """v(t + dt/2), x(t + dt). Returns the largest displacement since the last
-        neighbour build [m]."""
+        neighbour build [m]. ``held`` (optional): the balls to hold still, in place of
+        ``balls.fixed`` (the fixed and the sleeping ones, see :mod:`granular.sleep`)."""
         if self.next_step > self.max_step:
             i = int(np.argmax(np.linalg.norm(balls.vel, axis=1) / balls.radius))
             raise StabilityError(
@@ -167,14 +168,14 @@ class LawOfMotion:
                 f"{self.next_step:.2f} of its radius (limit {self.max_step}); contacts "
                 f"could be missed or tunnelled. Reduce dt (now {dt:.3g} s) or the speeds; "
                 "the state is kept at this time.")
-        loss, work, moved = self.kick_and_drift(balls.arrays(), self.local_damping, dt,
-                                                pos_at_build)
+        loss, work, moved = self.kick_and_drift(_holding(balls.arrays(), held),
+                                                self.local_damping, dt, pos_at_build)
         ledger.book_motion(loss, work)
         return moved
 
-    def complete(self, balls, gravity, pairs, facets, dt, ledger):
+    def complete(self, balls, gravity, pairs, facets, dt, ledger, held=None):
         """F(t + dt) gathered per body with gravity (Eq. (10), Eq. (11)), then v(t + dt)."""
-        arrays = balls.arrays()
+        arrays = _holding(balls.arrays(), held)
         self.gather(arrays, gravity, pairs, facets)
         self._kick_half(arrays, dt, ledger)
 
@@ -188,3 +189,8 @@ class LawOfMotion:
         accel[balls.fixed] = 0.0
         speed = np.linalg.norm(balls.vel, axis=1)
         return float(np.max((speed + 0.5 * dt * accel) * dt / balls.radius))
+
+
+def _holding(arrays, held):
+    """The ball arrays with ``held`` in place of ``fixed`` (unchanged when None)."""
+    return arrays if held is None else arrays[:6] + (held,) + arrays[7:]

@@ -4,6 +4,7 @@ import math
 from .contact.law import ContactLaw
 from .errors import InputError
 from .scene import Scene
+from .sleep import Deactivation
 
 
 def check_options(scene, model, on_exit, local_damping, safety, max_overlap, max_step,
@@ -48,3 +49,15 @@ def timestep_for(dt, safety, dt_critical, force_dt):
             f"estimate {dt_critical:.3g} s; the explicit scheme would be "
             "unstable. Use dt=None (automatic), a smaller dt, or force_dt=True.")
     return dt
+
+
+def check_deactivation(deactivation):
+    """None (off), True (the default rule) or a :class:`~granular.sleep.Deactivation`."""
+    if deactivation is None or deactivation is False:
+        return None
+    if deactivation is True:
+        return Deactivation()
+    if not isinstance(deactivation, Deactivation):
+        raise InputError(f"Simulation: deactivation={deactivation!r} must be None, True or "
+                         "granular.sleep.Deactivation(speed=..., after=...).")
+    return deactivation

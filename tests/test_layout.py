@@ -53,12 +53,13 @@ def test_simulation_is_a_thin_owner_and_its_cycle_one_screen():
 
 
 @pytest.mark.parametrize("stage", ["half_kick_and_drift", "advance_time", "update_neighbours",
-                                   "contact_forces", "complete_velocities", "check_overlap"])
+                                   "contact_forces", "complete_velocities", "check_overlap",
+                                   "deactivate_resting"])
 def test_the_cycle_calls_its_named_stages_in_the_order_of_fig_1(stage):
     cycle = next(n for n in _simulation().body
                  if isinstance(n, ast.FunctionDef) and n.name == "cycle")
     calls = [n.func.attr for n in ast.walk(cycle)
              if isinstance(n, ast.Call) and isinstance(n.func, ast.Attribute)]
     order = ["half_kick_and_drift", "advance_time", "update_neighbours", "contact_forces",
-             "complete_velocities", "check_overlap"]
+             "complete_velocities", "check_overlap", "deactivate_resting"]    # the last opt-in
     assert calls == order and stage in calls

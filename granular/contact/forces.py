@@ -19,6 +19,7 @@ import math
 from .. import _vec as V
 from .._jit import inline, pjit, pjit_uncached, prange
 from ..geometry import closest_on_facet, facet_normal
+from ..sleep import ASLEEP
 from .sequence import resolve
 
 #: Two wall contacts of one ball and one wall are the same contact (a mesh seam) when the
@@ -48,7 +49,7 @@ def _across_seam(c, rows, contacts, facet_wall, normal, tolerance, dim):
 
 @functools.lru_cache(maxsize=None)
 def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=True,
-                     cache=True):
+                     cache=True, sleeping=False):
     """Compiled ball-ball force kernel for one dimension and feature set.
 
     ``strain, e_slip, e_dash, worst = kernel(balls, pairs, law, dt)`` implements
@@ -64,12 +65,17 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=Tr
     the compiler unrolls; -1: read it from the array); ``damped=False`` compiles the
     kernel without the synchronised velocity that books dashpot losses; ``cache=False``
     keeps it out of the on-disk cache (a law defined outside granular).
+
+    ``sleeping=True`` compiles the kernel of :mod:`granular.sleep`: it takes the balls'
+    sleep states as a fifth argument and leaves every pair of two sleeping balls as it
+    was, adding its stored force, owner's moment (history columns ``width + 1`` on) and
+    strain energy (column ``width``) to the sums.
     """
     rolling = rolling and rotation and friction
     features = (dim, friction, rotation, rolling)
 
     @(pjit if cache else pjit_uncached)
-    def ball_ball_forces(balls, pairs, law, dt):
+    def ball_ball_forces(balls, pairs, law, dt, sleep_state=None):
         pos, vel, omega, radius, mass, inertia, _, force_now, torque_now = balls
         bodies = (mass, inertia, force_now, torque_now) if damped else None
         row_start, pair_j, history, pair_force, torque_j, own_force, own_torque, _, _ = pairs
@@ -85,8 +91,19 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=Tr
             w_i = V.load_angular(omega, i, dim) if rotation else V.ZERO
             f_own = V.ZERO
             m_own = V.ZERO
+            i_asleep = False
+            if sleeping:
+                i_asleep = sleep_state[i] == ASLEEP
             for p in range(row_start[i], row_start[i + 1]):
                 j = pair_j[p]
+                if sleeping:
+                    if i_asleep and sleep_state[j] == ASLEEP:  # frozen: as it was
+                        f_own = V.sub(f_own, V.load(pair_force, p, dim))
+                        if rotation:
+                            m_own = V.add(m_own, V.load_angular_at(history, p, columns + 1,
+                                                                   dim))
+                        strain += history[p, columns]
+                        continue
                 d = V.sub(V.load(pos, j, dim), x_i)
                 reach = radius[i] + radius[j]
                 dist2 = V.dot(d, d)
@@ -94,6 +111,10 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=Tr
                     V.store(pair_force, p, V.ZERO, dim)
                     for k in range(columns):
                         history[p, k] = 0.0
+                    if sleeping:
+                        history[p, columns] = 0.0
+                        if rotation:
+                            V.store_angular_at(history, p, columns + 1, V.ZERO, dim)
                     if rotation:
                         V.store_angular(torque_j, p, V.ZERO, dim)
                     continue
@@ -113,6 +134,10 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=Tr
                     m_own = V.add(m_own, m_i)
                     V.store_angular(torque_j, p, m_j, dim)
                 strain += e_strain
+                if sleeping:
+                    history[p, columns] = e_strain
+                    if rotation:
+                        V.store_angular_at(history, p, columns + 1, m_i, dim)
                 e_slip += slip
                 e_dash += dash
                 worst = max(worst, delta / min(radius[i], radius[j]))
@@ -244,7 +269,7 @@ class ContactForces:
     record type, so any :class:`~granular.contact.law.ContactLaw` plugs in.
     """
 
-    def __init__(self, dim, law, rotation):
+    def __init__(self, dim, law, rotation, sleeping=False):
         rolling = law.rolling and rotation
         width = sum(w for _, w in law.history_columns(dim))
         record = law.params()
@@ -252,8 +277,10 @@ class ContactForces:
         # a law from outside the package compiles each run (see granular._jit)
         cache = type(record).__module__.split(".")[0] == "granular"
         features = (dim, law.friction, rotation, rolling, width, damped, cache)
-        self.ball_ball = ball_ball_kernel(*features)
+        self.ball_ball = ball_ball_kernel(*features, sleeping=sleeping)
         self.ball_facet = ball_facet_kernel(*features)
+        #: The balls' sleep (:class:`granular.sleep.Sleep`) when deactivation is on.
+        self.sleep = None
         self.record = law.params()
         #: The largest overlap / smaller radius of the last evaluation.
         self.worst_overlap = 0.0
@@ -262,8 +289,12 @@ class ContactForces:
         """F(x) of every contact at the balls' current positions; returns nothing, the
         forces are in the contacts' arrays."""
         arrays = balls.arrays()
-        strain, slip, dash, worst = self.ball_ball(arrays, ball_contacts.packed, self.record,
-                                                   dt)
+        if self.sleep is None:
+            strain, slip, dash, worst = self.ball_ball(arrays, ball_contacts.packed,
+                                                       self.record, dt)
+        else:
+            strain, slip, dash, worst = self.ball_ball(arrays, ball_contacts.packed,
+                                                       self.record, dt, self.sleep.state)
         power = 0.0
         if walls.n_facets:
             s2, sl2, d2, power, worst2 = self.ball_facet(

@@ -107,11 +107,19 @@ class BallContacts(_ContactState):
         The law's history columns (``law.history_columns(dim)``).
     rotation : bool
         Whether moments are kept.
+    frozen : bool
+        Whether pairs of sleeping balls are frozen (:mod:`granular.sleep`): each pair then
+        keeps its strain energy and the moment on its owner in two more history columns,
+        and its force and moments are carried over a rebuild with the history.
     """
 
     kind = "ball-ball"
 
-    def __init__(self, dim, columns, rotation):
+    def __init__(self, dim, columns, rotation, frozen=False):
+        if frozen:
+            columns = tuple(columns) + (("strain", 1),) + (
+                (("owner_moment", _vec.angular_dim(dim)),) if rotation else ())
+        self.frozen = frozen
         self.dim = dim
         self.columns = column_slices(columns)
         self.width = sum(width for _, width in columns)
@@ -132,13 +140,19 @@ class BallContacts(_ContactState):
         n, p = pos.shape[0], pair_j.shape[0]
         ang = _vec.angular_dim(self.dim)
         history = np.zeros((p, self.width))
-        if self.width and old is not None:
-            neighbors.carry_history(old.row_start, old.other, old.history, row_start,
-                                    pair_j, history)
+        force = np.zeros((p, self.dim))
+        torque_other = np.zeros((p if self.rotation else 0, ang))
+        if old is not None:
+            carried = [(old.history, history)] if self.width else []
+            if self.frozen:
+                carried += [(old.force, force)] + (
+                    [(old.torque_other, torque_other)] if self.rotation else [])
+            for before, now in carried:
+                neighbors.carry_history(old.row_start, old.other, before, row_start,
+                                        pair_j, now)
         self.arrays = PairArrays(
-            row_start=row_start, other=pair_j, history=history,
-            force=np.zeros((p, self.dim)),
-            torque_other=np.zeros((p if self.rotation else 0, ang)),
+            row_start=row_start, other=pair_j, history=history, force=force,
+            torque_other=torque_other,
             own_force=np.zeros((n, self.dim)),
             own_torque=np.zeros((n if self.rotation else 0, ang)),
             other_start=other_start, other_pair=other_pair)
@@ -152,7 +166,9 @@ class BallContacts(_ContactState):
         new_index = np.cumsum(keep) - 1
         row_start = _compressed_rows(owner[ok], keep)
         other = np.ascontiguousarray(new_index[a.other[ok]], dtype=np.int32)
-        self.arrays = a._replace(row_start=row_start, other=other, history=a.history[ok])
+        self.arrays = a._replace(row_start=row_start, other=other, history=a.history[ok],
+                                 force=a.force[ok], torque_other=a.torque_other[ok]
+                                 if self.rotation else a.torque_other)
 
     def set_history(self, name, rows, value):
         """Set history column ``name`` of pairs ``rows`` (to prepare a contact in a test

@@ -410,13 +410,14 @@ def baffle_clear_time(H, r_max, baffle_speed):
 def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, model=None,
                  local_damping=0.0, baffle_speed=None, max_time=None, check_every=0.05,
                  rest_energy=0.01, progress=False, rotation=True, threads=None, safety=0.5,
-                 skin=None, packing=None):
+                 skin=None, packing=None, deactivation=None):
     """Build a case, withdraw baffle 1, run until the deposit rests; measure it.
 
     ``model`` defaults to Table 1 with the :data:`CALIBRATED` rolling resistance and
     restitution (the main job's model). ``safety`` (timestep as a fraction of the
     critical one) and ``skin`` [m] go to the :class:`~granular.cycle.Simulation`;
-    ``packing`` is :func:`pack_column`'s method (default :data:`DEFAULT_PACKING`).
+    ``packing`` is :func:`pack_column`'s method (default :data:`DEFAULT_PACKING`);
+    ``deactivation`` (opt-in) puts resting balls to sleep (:mod:`granular.sleep`).
 
     Returns ``(sim, result)``; ``result`` holds the measurements, the end reason
     (``'rest'``, ``'time cap'`` or ``'interrupted'``) and run statistics.
@@ -431,7 +432,8 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")              # the settled column's own overlaps
         sim = Simulation(scene, model, local_damping=local_damping, max_initial_overlap=0.5,
-                         threads=threads, safety=safety, skin=skin)
+                         threads=threads, safety=safety, skin=skin,
+                         deactivation=deactivation)
     pos0 = sim.balls.pos.copy()
     _withdraw_baffle(sim, info, float(scene.balls.radius.max()), baffle_speed)
     if max_time is None:

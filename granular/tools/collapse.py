@@ -18,12 +18,11 @@ DEFAULT_RESTITUTION = CALIBRATED["restitution"]
 def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, seed=0,
                      rr_fric=DEFAULT_RR_FRIC, restitution=DEFAULT_RESTITUTION, fric=None,
                      local_damping=0.0, baffle_speed=None, max_time=None, threads=None,
-                     json_path=None, progress=False, packing=None):
+                     json_path=None, progress=False, packing=None, deactivation=None):
     """Run a case's collapse with the main job's model; returns ``(sim, result)``.
 
-    With no arguments this is ``granular collapse``: case 1 in 2D at the paper's size,
-    with Table 1's linear model plus the calibrated rolling resistance and normal
-    dashpot.
+    With no arguments this is ``granular collapse``: case 1 in 2D at the paper's size, with
+    Table 1's linear model, the calibrated rolling resistance and the normal dashpot.
 
     Parameters
     ----------
@@ -54,9 +53,10 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
     json_path : str, optional
         Write :func:`json_record` of the result to this file.
     progress : bool
-        Show a progress bar.
     packing : {"distribute", "pour"}, optional
         How the column is packed (default: distributed in 3D, poured in 2D).
+    deactivation : granular.Deactivation or True, optional
+        Put resting balls to sleep (opt-in; see :mod:`granular.sleep`).
 
     Returns
     -------
@@ -70,7 +70,7 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
                                height=_metres(height_mm), seed=seed, model=model,
                                local_damping=local_damping, baffle_speed=baffle_speed,
                                max_time=max_time, progress=progress, threads=threads,
-                               packing=packing)
+                               packing=packing, deactivation=deactivation)
     if json_path:
         with open(json_path, "w") as f:
             json.dump(json_record(result), f, indent=2)
