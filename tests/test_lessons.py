@@ -17,7 +17,8 @@ import pytest
 LESSONS = pathlib.Path(__file__).resolve().parent.parent / "lessons"
 NOTEBOOKS = sorted(LESSONS.glob("*.ipynb"))
 #: lessons that run a column collapse (several seconds each, even in the fast mode)
-SLOW = {"07_column_collapse", "08_double_baffle", "09_damping_and_rolling"}
+SLOW = {"07_column_collapse", "08_double_baffle", "09_damping_and_rolling",
+        "13_calibration_and_sensitivity"}
 
 
 def test_lessons_exist():
