@@ -22,6 +22,7 @@ import numpy as np
 
 from . import _vec as V
 from ._jit import inline, pjit, prange
+from .contact.state import owners_of
 from .errors import InputError
 
 AWAKE, ASLEEP = 0, 1
@@ -35,7 +36,7 @@ class Deactivation:
     ----------
     speed : float, optional
         Rest speed [m/s]: below it a ball counts as at rest. Default: 1 % of
-        sqrt(g R_mean), the speed of a fall through a hundredth of a radius.
+        sqrt(g R_mean) (about 3 mm/s for the collapse's spheres at radii x 2).
     after : float
         How long [s] a ball and its neighbours must stay at rest before it sleeps.
     """
@@ -182,8 +183,7 @@ class Sleep:
 
     def _owners(self, row_start):
         if self._owner[0] is not row_start:
-            self._owner = (row_start, np.repeat(np.arange(row_start.shape[0] - 1),
-                                                np.diff(row_start)).astype(np.int64))
+            self._owner = (row_start, owners_of(row_start))
         return self._owner[1]
 
 

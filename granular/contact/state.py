@@ -80,7 +80,8 @@ def _frozen(a):
     return a
 
 
-def _owners(row_start):
+def owners_of(row_start):
+    """The row (owner ball) of each entry of CSR rows ``row_start``."""
     return np.repeat(np.arange(row_start.shape[0] - 1), np.diff(row_start))
 
 
@@ -161,7 +162,7 @@ class BallContacts(_ContactState):
         """Drop the pairs of removed balls (``keep`` False), renumber the rest; only the
         pair list and history stay valid until the next :meth:`rebuild`."""
         a = self.arrays
-        owner = _owners(a.row_start)
+        owner = owners_of(a.row_start)
         ok = keep[owner] & keep[a.other]
         new_index = np.cumsum(keep) - 1
         row_start = _compressed_rows(owner[ok], keep)
@@ -178,7 +179,7 @@ class BallContacts(_ContactState):
     def view(self, balls):
         """The :class:`ContactView` of the current candidates at the balls' positions."""
         a = self.arrays
-        i = _owners(a.row_start)
+        i = owners_of(a.row_start)
         j = a.other.astype(np.int64)
         d = balls.pos[j] - balls.pos[i]
         dist = np.linalg.norm(d, axis=1)
@@ -226,7 +227,7 @@ class FacetContacts(_ContactState):
     def renumber(self, keep):
         """Drop the candidates of removed balls; see :meth:`BallContacts.renumber`."""
         a = self.arrays
-        owner = _owners(a.row_start)
+        owner = owners_of(a.row_start)
         ok = keep[owner]
         self.arrays = a._replace(row_start=_compressed_rows(owner[ok], keep),
                                  facet=np.ascontiguousarray(a.facet[ok]),
@@ -238,7 +239,7 @@ class FacetContacts(_ContactState):
 
     def ball_of(self):
         """The ball of each candidate."""
-        return _owners(self.arrays.row_start)
+        return owners_of(self.arrays.row_start)
 
     def view(self, balls, facet_wall):
         """The :class:`ContactView` of the current candidates (as of the last forces)."""
