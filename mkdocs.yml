@@ -90,12 +90,15 @@ nav:
       - The timestep: concepts/timestep.md
       - Damping: concepts/damping.md
       - The energy ledger: concepts/energy.md
+      - Clumps: concepts/clumps.md
+      - Clusters and bonds: concepts/clusters.md
   - Lessons:                      # docs/hooks.py adds every lessons/*.ipynb here
       - Overview: lessons/index.md
   - API reference:
       - Overview: api/index.md
       - Simulation: api/simulation.md
       - Scene and walls: api/scene.md
+      - Clumps and clusters: api/clumps.md
       - Contact model: api/contact.md
       - Timestep: api/timestep.md
       - Measurements: api/measure.md

@@ -14,6 +14,8 @@ element method* (the source study; its equation numbers are cited throughout).
 True
 """
 from . import walls
+from .clumps import ClumpTemplate
+from .contact.bond import ParallelBond
 from .contact.linear import LinearModel
 from .cycle import Simulation
 from .errors import DomainError, GranularError, InputError, StabilityError
@@ -24,6 +26,7 @@ from .walls import Wall
 
 __version__ = "0.1.0"
 
-__all__ = ["Scene", "Balls", "Simulation", "LinearModel", "Wall", "walls", "Deactivation",
+__all__ = ["Scene", "Balls", "ClumpTemplate", "Simulation", "LinearModel", "ParallelBond",
+           "Wall", "walls", "Deactivation",
            "critical_timestep", "contact_duration", "restitution",
            "GranularError", "InputError", "StabilityError", "DomainError", "__version__"]

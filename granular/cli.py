@@ -31,7 +31,7 @@ def _collapse(args):
         restitution=args.restitution, fric=args.fric, local_damping=args.local_damping,
         baffle_speed=args.baffle_speed, max_time=args.max_time, threads=args.threads,
         json_path=args.json, progress=not args.quiet, packing=args.packing,
-        deactivation=True if args.deactivate else None)
+        deactivation=True if args.deactivate else None, grains=args.grains)
     print(collapse_summary(result))
     if args.plot:
         from .viz import collapse_figure
@@ -111,6 +111,18 @@ def float_list(text):
     return [float(x) for x in str(text).split(",")]
 
 
+def _grains(text):
+    """``--grains``: 'balls', 'clump2' or 'clump2:A' (refused in one line otherwise)."""
+    import argparse
+    from .errors import InputError
+    from .scenes.collapse import grain_template
+    try:
+        grain_template(text, 3)
+    except InputError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
+    return text
+
+
 def _add_demo(sub):
     d = sub.add_parser("demo", help="pour balls into a box, print the energy ledger, save a figure")
     d.add_argument("--dim", type=int, choices=(2, 3), default=2)
@@ -146,6 +158,9 @@ def _add_collapse(sub):
                    help="threads for the kernels (default: 1 below 4000 balls, else all)")
     c.add_argument("--packing", default=None, choices=("distribute", "pour"),
                    help="how the column is packed (default: distribute in 3D, pour in 2D)")
+    c.add_argument("--grains", default="balls", type=_grains,
+                   help="balls, or clump2 (two-pebble clumps, aspect ratio 1.5; clump2:A "
+                        "for aspect ratio A, 1 < A <= 3): give --rr-fric 0 with clumps")
     c.add_argument("--deactivate", action="store_true",
                    help="put resting balls to sleep (faster; changes the results slightly)")
     c.add_argument("--json", default=None, help="write the results as JSON")

@@ -22,11 +22,13 @@ The ledger (:mod:`granular.ledger`), exits (:mod:`granular.exits`) and overlap c
 import numpy as np
 
 from . import exits
+from .clumps import Clumps
+from .contact.bond import Bonds
 from .contact.forces import ContactForces
 from .contact.law import ContactLaw
 from .contact.state import BallContacts, Contacts, FacetContacts
 from .events import Events
-from .ledger import ENERGY_KEYS, EnergyLedger
+from .ledger import ENERGY_KEYS, EnergyLedger, wall_strain
 from .motion import LawOfMotion
 from .neighbors import UpdateNeighbours
 from .options import check_deactivation, check_options, skin_for, timestep_for
@@ -95,10 +97,14 @@ class Simulation:
                  max_initial_overlap=0.25, threads=None, deactivation=None):
         check_options(scene, model, on_exit, local_damping, safety, max_overlap, max_step,
                        max_initial_overlap)
-        deactivation = check_deactivation(deactivation)
+        deactivation = check_deactivation(deactivation, len(scene.clumps) + len(scene.bonds))
         self.dim = scene.dim
         self.model = model
         self.balls = scene.balls.copy()
+        #: The clumps (:class:`~granular.clumps.Clumps`; empty when the scene has none).
+        self.clumps = Clumps(scene.clumps, self.balls, scene.rotation)
+        #: The bonds of the clusters (:class:`~granular.contact.bond.Bonds`; may be empty).
+        self.bonds = Bonds.of_scene(scene)
         self.gravity = scene.gravity.copy()
         self.rotation = scene.rotation
         self.domain = tuple(np.array(a, dtype=float) for a in scene.domain)
@@ -113,20 +119,22 @@ class Simulation:
         self.neighbours = UpdateNeighbours(skin_for(skin, self.balls))
         self.dt_critical = critical_timestep(self.balls, model, self.dim,
                                              has_walls=self.walls.n_facets > 0,
-                                             rotation=self.rotation)
+                                             rotation=self.rotation, clumps=self.clumps,
+                                             bonds=self.bonds)
         self.dt = timestep_for(dt, safety, self.dt_critical, force_dt)
         self.threads = thread_count(threads, len(self.balls), PARALLEL_MIN_BALLS)
         columns = model.history_columns(self.dim)
         sleeping = deactivation is not None
-        self.ball_contacts = BallContacts(self.dim, tuple(columns), self.rotation, sleeping)
+        self.ball_contacts = BallContacts(self.dim, tuple(columns), self.rotation, sleeping,
+                                          self.clumps)
         self.facet_contacts = FacetContacts(self.dim, columns, self.rotation)
         self.motion = LawOfMotion(self.dim, self.rotation, float(local_damping),
-                                  float(max_step))
+                                  float(max_step), self.clumps, self.bonds)
         self.forces = ContactForces(self.dim, model, self.rotation, sleeping)
         #: The sleep state (:class:`~granular.sleep.Sleep`), None without deactivation.
         self.sleep = self.forces.sleep = None if deactivation is None else \
             deactivation.start(self.balls, self.gravity, self.dt)
-        self.ledger = EnergyLedger(self.gravity, self.rotation)
+        self.ledger = EnergyLedger(self.gravity, self.rotation, self.clumps)
         with threads_set(self.threads):
             self.rebuild_neighbours()
             self.initial_overlaps = initial_overlaps(self.balls, self.ball_contacts,
@@ -135,10 +143,9 @@ class Simulation:
             # The forces of t = 0 for the first half kick, with dt = 0: a contact present
             # at t = 0 gets no shear increment and no loss is booked for a step not run.
             self.contact_forces(dt=0.0)
-            self.motion.gather(self.balls.arrays(), self.gravity, self.ball_contacts.packed,
-                               self.facet_contacts.packed)
+            self.motion.gather_all(self.balls, self.gravity, self.ball_contacts.packed,
+                                   self.facet_contacts.packed, self.dt)
         self.check_overlap()
-        self.motion.next_step = self.motion.step_bound(self.balls, self.dt)
         self.ledger.start(self.balls)
 
     # ------------------------------------------------------------------ the cycle (Fig. 1)
@@ -169,8 +176,10 @@ class Simulation:
             self.rebuild_neighbours()
 
     def contact_forces(self, dt=None):
-        self.forces(self.balls, self.ball_contacts, self.facet_contacts, self.walls,
-                    self.dt if dt is None else dt, self.ledger)
+        dt = self.dt if dt is None else dt
+        self.forces(self.balls, self.ball_contacts, self.facet_contacts, self.walls, dt,
+                    self.ledger)
+        self.bonds.update(self.balls, dt, self.time, self.ledger)
 
     def complete_velocities(self):
         self.motion.complete(self.balls, self.gravity, self.ball_contacts.packed,
@@ -215,21 +224,11 @@ class Simulation:
         """
         if not self.walls.on[index]:
             return
-        self.ledger.book_wall_removal(self._wall_strain(index))
+        self.ledger.book_wall_removal(wall_strain(self, index))
         self.walls.remove(index)
         self.neighbours.stale = True
         if self.sleep is not None:
             self.sleep.wake(self.balls.fixed)
-
-    def _wall_strain(self, index):
-        """Strain energy [J] stored in the current contacts of wall ``index``."""
-        a = self.facet_contacts.arrays
-        on = (self.walls.facet_wall[a.facet] == index) & self.facet_contacts.touching()
-        if not np.any(on):
-            return 0.0
-        r = self.balls.radius[self.facet_contacts.ball_of()[on]]
-        return self.model.stored_energy(r - a.dist[on], r, -np.ones_like(r),
-                                        a.history[on], self.dim)
 
     # ------------------------------------------------------------------ results
     @property
@@ -245,7 +244,8 @@ class Simulation:
 
         Stored: ``kinetic``, ``rotational``, ``gravity`` (potential, zero at the origin),
         ``strain`` (contact springs). Accumulated since the start: ``friction_loss``
-        (slip), ``dashpot_loss``, ``damping_loss`` (local damping), ``wall_work`` (work
+        (slip), ``dashpot_loss``, ``damping_loss`` (local damping), ``bond_loss`` (the strain energy of
+        bonds when they broke), ``wall_work`` (work
         done by moving or removed walls on the balls), ``fixity_work`` (work done to hold
         fixed balls' velocities), ``removed`` (energy of balls removed from the domain).
         ``residual`` = stored now + losses - work - stored at start: zero up to the time
@@ -269,7 +269,7 @@ class Simulation:
         if not current:
             return self.dt_critical
         return current_timestep(self.balls, self.model, self.ball_contacts.view(self.balls),
-                                self.dim)
+                                self.dim, self.clumps)
 
     @property
     def local_damping(self):

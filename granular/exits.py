@@ -68,6 +68,8 @@ def handle_exits(sim):
     out = outside(sim.balls.pos, sim.domain)
     if out.size == 0:
         return
+    if len(sim.clumps):                                  # a clump leaves whole
+        out = sim.clumps.whole(out)
     if sim.on_exit == "error":
         raise DomainError(
             f"t={sim.time:.6g} s: balls {out[:10].tolist()} ({out.size} in all) left the "
@@ -83,6 +85,10 @@ def handle_exits(sim):
     for state in (sim.ball_contacts, sim.facet_contacts):
         if state.arrays is not None:
             state.renumber(keep)
+    if len(sim.bonds):
+        sim.ledger.totals["removed"] += sim.bonds.renumber(keep)
     sim.balls.keep(keep)
+    if len(sim.clumps):
+        sim.clumps.renumber(keep, sim.balls)
     if sim.sleep is not None:
         sim.sleep.renumber(keep, sim.balls.fixed)

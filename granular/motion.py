@@ -79,8 +79,9 @@ def motion_kernels(dim, rotation):
         w = V.load_angular(omega, i, dim) if rotation else V.ZERO
         mo = V.load_angular(torque, i, dim) if rotation else V.ZERO
         if fixed[i]:                                         # held velocity
-            return v, 0.0, -(V.dot(f, v) + V.dot(mo, w)) * dt_kick, \
-                V.norm(v) * dt_full / radius[i]
+            # code 2: a pebble, which its clump moves (and books): no fixity work
+            work = -(V.dot(f, v) + V.dot(mo, w)) * dt_kick if fixed[i] == 1 else 0.0
+            return v, 0.0, work, V.norm(v) * dt_full / radius[i]
         if alpha > 0.0:
             fd = _damped(f, v, alpha)
             md = _damped(mo, w, alpha) if rotation else V.ZERO
@@ -150,10 +151,15 @@ class LawOfMotion:
     tunnel through a contact is refused with the state kept.
     """
 
-    def __init__(self, dim, rotation, local_damping, max_step):
+    def __init__(self, dim, rotation, local_damping, max_step, clumps=None, bonds=None):
         self.gather, self.kick, self.kick_and_drift = motion_kernels(dim, rotation)
         self.local_damping = local_damping
         self.max_step = max_step
+        #: The clumps (:class:`~granular.clumps.Clumps`), None when the scene has none:
+        #: their pebbles are held in the balls' kernels and moved by their clump's.
+        self.clumps = clumps if clumps is not None and len(clumps) else None
+        #: The clusters' bonds (:class:`~granular.contact.bond.Bonds`), added to the sums.
+        self.bonds = bonds if bonds is not None and len(bonds) else None
         #: Bound on the next step's length / radius, from the last kick.
         self.next_step = 0.0
 
@@ -168,25 +174,49 @@ class LawOfMotion:
                 f"{self.next_step:.2f} of its radius (limit {self.max_step}); contacts "
                 f"could be missed or tunnelled. Reduce dt (now {dt:.3g} s) or the speeds; "
                 "the state is kept at this time.")
-        loss, work, moved = self.kick_and_drift(_holding(balls.arrays(), held),
-                                                self.local_damping, dt, pos_at_build)
+        clumps = self.clumps
+        loss, work, moved = self.kick_and_drift(
+            _holding(balls.arrays(), clumps.hold if clumps else held),
+            self.local_damping, dt, pos_at_build)
         ledger.book_motion(loss, work)
+        if clumps:
+            loss, moved_pebble = clumps.kick_and_drift(balls, pos_at_build,
+                                                       self.local_damping, dt)
+            ledger.book_motion(loss, 0.0)
+            moved = max(moved, moved_pebble)
         return moved
 
     def complete(self, balls, gravity, pairs, facets, dt, ledger, held=None):
         """F(t + dt) gathered per body with gravity (Eq. (10), Eq. (11)), then v(t + dt)."""
-        arrays = _holding(balls.arrays(), held)
+        arrays = _holding(balls.arrays(), self.clumps.hold if self.clumps else held)
         self.gather(arrays, gravity, pairs, facets)
-        self._kick_half(arrays, dt, ledger)
-
-    def _kick_half(self, arrays, dt, ledger):
+        if self.bonds:
+            self.bonds.add_to_balls(balls)
         loss, work, self.next_step = self.kick(arrays, self.local_damping, 0.5 * dt, dt)
         ledger.book_motion(loss, work)
+        if self.clumps:
+            loss, step = self.clumps.gather_and_kick(balls, gravity, self.local_damping,
+                                                     0.5 * dt, dt)
+            ledger.book_motion(loss, 0.0)
+            self.next_step = max(self.next_step, step)
+
+    def gather_all(self, balls, gravity, pairs, facets, dt):
+        """The forces of the start gathered onto balls and clumps (no kick) and the
+        bound on the first step."""
+        self.gather(balls.arrays(), gravity, pairs, facets)
+        if self.bonds:
+            self.bonds.add_to_balls(balls)
+        self.next_step = self.step_bound(balls, dt)
+        if self.clumps:
+            _, step = self.clumps.gather_and_kick(balls, gravity, 0.0, 0.0, dt)
+            self.next_step = max(self.next_step, step)
 
     def step_bound(self, balls, dt):
         """Bound on the next step's length / radius from v and F now (as the kick does)."""
         accel = np.linalg.norm(balls.force, axis=1) / balls.mass
         accel[balls.fixed] = 0.0
+        if self.clumps:                                      # the clumps' bound is theirs
+            accel[self.clumps.pebble_ball] = 0.0
         speed = np.linalg.norm(balls.vel, axis=1)
         return float(np.max((speed + 0.5 * dt * accel) * dt / balls.radius))
 

@@ -214,7 +214,7 @@ def _compact(found, row_start, pair_j):
 
 
 @njit
-def _transpose(n, pair_j):
+def transpose(n, pair_j):
     """For each ball, the pairs in which it is the *other* ball (a counting sort)."""
     start = np.zeros(n + 1, dtype=np.int64)
     for p in range(pair_j.shape[0]):
@@ -261,7 +261,7 @@ def ball_pairs(pos, radius, skin, cell=None, capacity=16):
     grid = (cell, counts, bits) + _bin_balls(pos, radius, lo, cell, counts, bits)
     row_start, pair_j = _rows(lambda found, count: _scan_pairs(pos, radius, skin, grid,
                                                                  found, count), n, capacity)
-    other_start, other_pair = _transpose(n, pair_j)
+    other_start, other_pair = transpose(n, pair_j)
     return row_start, pair_j, other_start, other_pair
 
 

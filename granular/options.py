@@ -51,10 +51,13 @@ def timestep_for(dt, safety, dt_critical, force_dt):
     return dt
 
 
-def check_deactivation(deactivation):
+def check_deactivation(deactivation, clumps=0):
     """None (off), True (the default rule) or a :class:`~granular.sleep.Deactivation`."""
     if deactivation is None or deactivation is False:
         return None
+    if clumps:
+        raise InputError("Simulation: deactivation does not yet know clumps and clusters "
+                         f"(the scene has {clumps}); run this scene with deactivation=None.")
     if deactivation is True:
         return Deactivation()
     if not isinstance(deactivation, Deactivation):

@@ -1,14 +1,14 @@
 """Scene: what exists. Balls as a validated structure of arrays, walls, gravity, domain.
 
 Every input is checked when it is added, so that a compiled kernel never sees a bad value.
-Balls are the pieces every body is made of; clumps (rigid pebble groups) and bonded
-clusters will group pieces into bodies without changing the ball arrays.
+Balls are the pieces every body is made of: a clump (:mod:`granular.clumps`) is a rigid
+group of pebbles, which are balls of these arrays.
 """
 from collections import namedtuple
 
 import numpy as np
 
-from . import _vec
+from . import _vec, clumps
 from .errors import InputError
 from .walls import Wall
 
@@ -183,6 +183,10 @@ class Scene:
         self.gravity = g
         self.rotation = bool(rotation)
         self.balls = Balls(self.dim)
+        #: The clumps (:class:`~granular.clumps.ClumpSet`); their pebbles are in ``balls``.
+        self.clumps = clumps.ClumpSet(self.dim)
+        #: The bonds of clusters: (pairs (k, 2), property rows (k, 6)) per cluster.
+        self.bonds = []
         self.walls = []
         self._domain = None
         if domain is not None:
@@ -232,6 +236,54 @@ class Scene:
         self.balls.append(pos, vel, omega, radius, density, fixed)
         return np.arange(first, first + n)
 
+    def add_clump(self, pebble_pos, pebble_radius, density, vel=None, omega=None):
+        """Add one rigid clump of pebbles given in scene coordinates; returns its index.
+
+        Parameters
+        ----------
+        pebble_pos : (k, dim) array [m]
+            Pebble centres; pebbles may overlap (the union's mass properties are used).
+        pebble_radius : float or (k,) array [m]
+        density : float [kg/m^3]
+        vel : (dim,) array [m/s], optional
+            Velocity of the centroid.
+        omega : float (2D) or (3,) array (3D) [rad/s], optional
+        """
+        return clumps.add_clump(self, pebble_pos, pebble_radius, density, vel, omega)
+
+    def add_clumps(self, template, pos, orientation=None, density=2650.0, vel=None,
+                   omega=None, seed=0):
+        """Place copies of a :class:`~granular.clumps.ClumpTemplate`; returns their indices.
+
+        ``pos`` (n, dim): the centroids [m]. ``orientation``: 2D angles [rad]; 3D unit
+        quaternions (w, x, y, z) or rotation matrices, template -> scene; None: uniformly
+        random, from ``seed``. ``vel``, ``omega``: one for all or one per clump.
+        """
+        return clumps.add_clumps(self, template, pos, orientation, density, vel, omega, seed)
+
+    def add_cluster(self, pos, radius, density, bond, gap=None, vel=None, omega=None):
+        """Add a cluster: balls bonded by ``bond`` (a
+        :class:`~granular.contact.bond.ParallelBond`) wherever two of them are closer than
+        ``gap`` [m] (surface to surface; default 5 % of the smallest radius). Returns the
+        balls' indices; the bonds are in ``sim.bonds`` once the simulation starts."""
+        from .contact.bond import ParallelBond
+        from .contact.state import owners_of
+        from .neighbors import ball_pairs
+        if not isinstance(bond, ParallelBond):
+            raise InputError(f"add_cluster: bond must be a gr.ParallelBond(kn=..., ks=..., "
+                             f"tensile=..., cohesion=...); got {type(bond).__name__}.")
+        ids = self.add_balls(pos, radius, density, vel=vel, omega=omega)
+        r = self.balls.radius[ids]
+        gap = 0.05 * float(r.min()) if gap is None else gap
+        if not (isinstance(gap, (int, float)) and np.isfinite(gap) and gap >= 0):
+            raise InputError(f"add_cluster: gap={gap!r} must be a finite distance >= 0 [m].")
+        row_start, other, _, _ = ball_pairs(self.balls.pos[ids], r, float(gap))
+        i, j = owners_of(row_start), other.astype(np.int64)
+        rows = np.tile(bond.row(), (len(i), 1))
+        rows[:, 5] = bond.radius_factor * np.minimum(r[i], r[j])      # the cement's radius
+        self.bonds.append((np.column_stack([ids[i], ids[j]]), rows))
+        return ids
+
     def add_wall(self, wall):
         """Add a :class:`~granular.walls.Wall`; returns its index."""
         if not isinstance(wall, Wall):
@@ -260,5 +312,6 @@ class Scene:
         return (lo - pad, hi + pad)
 
     def __repr__(self):
-        return (f"Scene(dim={self.dim}, balls={len(self.balls)}, walls={len(self.walls)}, "
+        return (f"Scene(dim={self.dim}, balls={len(self.balls)}, clumps={len(self.clumps)}, "
+                f"walls={len(self.walls)}, "
                 f"gravity={self.gravity.tolist()})")

@@ -15,8 +15,13 @@ import numpy as np
 from .errors import InputError
 
 
-def critical_timestep(balls, model, dim, has_walls, rotation=True, coordination=None):
-    """A-priori critical timestep [s] of a scene (see module docstring).
+def critical_timestep(balls, model, dim, has_walls, rotation=True, coordination=None,
+                      clumps=None, bonds=None):
+    """A-priori critical timestep [s] of a scene (see module docstring). With
+    ``clumps`` (:class:`~granular.clumps.Clumps`), the pebbles count as their clumps
+    (:meth:`~granular.clumps.Clumps.critical_timestep`), the free balls as balls. With
+    ``bonds``, a bonded ball has its bonds' springs (kn A + ks A, and kn I in rotation)
+    beside its contacts'.
 
     Examples
     --------
@@ -27,29 +32,61 @@ def critical_timestep(balls, model, dim, has_walls, rotation=True, coordination=
     >>> float(round(dt / np.sqrt(s.balls.mass[0] / (4 * 1e5)), 6))
     1.0
     """
-    if len(balls) == 0:
-        return np.inf
+    by_clumps = np.inf
+    free = slice(None)
+    if clumps is not None and len(clumps):
+        by_clumps = clumps.critical_timestep(model, dim, has_walls, coordination)
+        free = clumps.body < 0
+    r, mass, inertia = balls.radius[free], balls.mass[free], balls.inertia[free]
+    if len(r) == 0:
+        return by_clumps
     z = 2 * dim if coordination is None else coordination
-    r = balls.radius
     partner = -np.ones_like(r) if has_walls else r
     kn, ks = model.stiffness(r, partner, dim)
-    dt = np.sqrt(balls.mass / (z * (kn + (ks if model.friction else 0.0)))).min()
-    if rotation and model.friction:
-        dt = min(dt, np.sqrt(balls.inertia / (z * ks * r**2)).min())
-    return float(dt * model.timestep_factor())
+    bonded, bonded_rot = _bond_springs(bonds, len(balls), dim)
+    dt = np.sqrt(mass / (z * (kn + (ks if model.friction else 0.0)) + bonded[free])).min()
+    turning = (z * ks * r**2 if model.friction else 0.0) + bonded_rot[free]
+    if rotation and np.any(turning > 0):
+        with np.errstate(divide="ignore"):
+            dt = min(dt, np.sqrt(inertia / turning).min())
+    return min(float(dt * model.timestep_factor()), by_clumps)
 
 
-def current_timestep(balls, model, contacts, dim):
+def _bond_springs(bonds, n, dim):
+    """Per ball: the sum of its bonds' translational (kn A + ks A) and rotational
+    (kn I, and ks J in 3D) stiffnesses, zero without bonds."""
+    k, k_rot = np.zeros(n), np.zeros(n)
+    if bonds is None or not len(bonds):
+        return k, k_rot
+    r = bonds.props[:, 5]
+    A, I, J = (2 * r, 2 / 3 * r ** 3, 0 * r) if dim == 2 else \
+        (np.pi * r * r, np.pi * r ** 4 / 4, np.pi * r ** 4 / 2)
+    kn, ks = bonds.props[:, 0], bonds.props[:, 1]
+    for end in (0, 1):
+        np.add.at(k, bonds.pairs[:, end], (kn + ks) * A)
+        np.add.at(k_rot, bonds.pairs[:, end], kn * I + ks * J)
+    return k, k_rot
+
+
+def current_timestep(balls, model, contacts, dim, clumps=None):
     """Critical timestep [s] from the ball-ball contacts present now (a
-    :class:`~granular.contact.state.ContactView`): sqrt(m / sum(kn + ks)) per ball."""
+    :class:`~granular.contact.state.ContactView`): sqrt(m / sum(kn + ks)) per body (a
+    ball, or a clump with the springs of all its pebbles). inf when nothing touches."""
     i, j = contacts.pairs.T
     kn, ks = model.stiffness(balls.radius[i], balls.radius[j], dim)
-    k_sum = np.zeros(len(balls))
+    body = np.arange(len(balls))
+    mass = balls.mass
+    if clumps is not None and len(clumps):               # a pebble's springs are its clump's
+        body = np.where(clumps.body >= 0, len(balls) + clumps.body, body)
+        mass = np.concatenate([mass, clumps.mass])
+    k_sum = np.zeros(len(mass))
     k = (kn + (ks if model.friction else 0.0)) * contacts.touching
-    np.add.at(k_sum, i, k)
-    np.add.at(k_sum, j, k)
+    np.add.at(k_sum, body[i], k)
+    np.add.at(k_sum, body[j], k)
+    if len(mass) == 0:
+        return np.inf
     with np.errstate(divide="ignore"):
-        return float(np.sqrt(balls.mass / k_sum).min())
+        return float(np.sqrt(mass / k_sum).min())
 
 
 def dashpot_factor(zeta):

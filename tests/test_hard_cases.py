@@ -389,8 +389,10 @@ def test_static_pile_hold_no_creep(settled):
     half = len(samples) // 2
     # A lone sphere may be left rolling on the floor (the linear model has no rolling
     # resistance, and local damping does not act on a ball without unbalanced force): one
-    # at 0.6 um/s keeps 1e-16 J = 4e-14 e_ref. The pile's creep is read on 95 % of the balls.
-    assert ke[-1] < max(1e-3 * e_start["kinetic"], 1e-13 * e_ref), "kinetic energy did not decay"
+    # at 0.6-1.3 um/s keeps 1e-16 to 5e-16 J = 4e-14 to 2e-13 e_ref, which one it is
+    # depends on the round-off of the CPU (the last figure on an AMD EPYC). The pile's
+    # creep is read on 95 % of the balls.
+    assert ke[-1] < max(1e-3 * e_start["kinetic"], 1e-12 * e_ref), "kinetic energy did not decay"
     assert ke[half:].max() < 1e-12 * e_ref, "kinetic energy came back (creep, or an instability)"
     k0 = e_start["kinetic"] + e_start["rotational"]
     # The pile is settled to 1e-8 e_ref of kinetic energy, and its contacts still hold

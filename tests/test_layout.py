@@ -12,7 +12,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[1] / "granular"
 COMPILED = {"njit", "pjit", "inline", "inline_any_law", "pjit_uncached"}
 #: Factories that compile kernels for a dimension and feature set: their length is the
 #: kernels they hold.
-KERNEL_FACTORIES = {"ball_ball_kernel", "ball_facet_kernel", "motion_kernels"}
+KERNEL_FACTORIES = {"ball_ball_kernel", "ball_facet_kernel", "motion_kernels", "clump_kernels",
+                    "bond_kernels"}
 
 
 def _functions():

@@ -116,7 +116,9 @@ class BallContacts(_ContactState):
 
     kind = "ball-ball"
 
-    def __init__(self, dim, columns, rotation, frozen=False):
+    def __init__(self, dim, columns, rotation, frozen=False, clumps=None):
+        #: The clumps, whose own pebbles are never a pair (None: no clumps).
+        self.clumps = clumps if clumps is not None and len(clumps) else None
         if frozen:
             columns = tuple(columns) + (("strain", 1),) + (
                 (("owner_moment", _vec.angular_dim(dim)),) if rotation else ())
@@ -138,6 +140,9 @@ class BallContacts(_ContactState):
                           if radius.shape[0] else 1.0)
         row_start, pair_j, other_start, other_pair = neighbors.ball_pairs(
             pos, radius, skin, cell=self._cell[2], capacity=longest + 4)
+        if self.clumps is not None:
+            row_start, pair_j, other_start, other_pair = _between_bodies(
+                self.clumps.body, row_start, pair_j)
         n, p = pos.shape[0], pair_j.shape[0]
         ang = _vec.angular_dim(self.dim)
         history = np.zeros((p, self.width))
@@ -251,6 +256,19 @@ class FacetContacts(_ContactState):
                            facet_wall[a.facet], self.touching(), normal,
                            balls.radius[ball] - a.dist, -a.force,
                            {k: a.history[:, s] for k, s in self.columns.items()})
+
+
+def _between_bodies(body, row_start, pair_j):
+    """The candidate lists without the pairs of two pebbles of one clump (``body``: each
+    ball's clump, -1 for a free ball)."""
+    owner = owners_of(row_start)
+    b = body[owner]
+    ok = (b < 0) | (b != body[pair_j])
+    n = row_start.shape[0] - 1
+    rows = np.concatenate([[0], np.cumsum(np.bincount(owner[ok], minlength=n))])
+    pair_j = np.ascontiguousarray(pair_j[ok])
+    other_start, other_pair = neighbors.transpose(n, pair_j)
+    return rows.astype(row_start.dtype), pair_j, other_start, other_pair
 
 
 def _compressed_rows(owner_kept, keep):

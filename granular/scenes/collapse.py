@@ -13,6 +13,7 @@ import warnings
 import numpy as np
 
 from .. import walls
+from ..clumps import ClumpTemplate, add_clumps
 from .._vec import ball_volume
 from ..contact.linear import LinearModel
 from ..cycle import Simulation
@@ -301,27 +302,65 @@ def column_porosity(pos, radius, dim, L, H, width=BOX_M[1]):
     return float(1.0 - np.sum(full - above) / volume)
 
 
+def grain_template(grains, dim):
+    """The clump template of ``grains`` scaled to reach 1 from its centroid, or None for
+    balls. ``'clump2'``: a dumbbell of two equal pebbles, length / width 1.5;
+    ``'clump2:A'``: the same with aspect ratio A in (1, 3] (pebbles apart beyond 2)."""
+    if grains in (None, "balls"):
+        return None
+    name, _, aspect = str(grains).partition(":")
+    try:
+        aspect = float(aspect) if aspect else 1.5
+    except ValueError:
+        aspect = -1.0
+    if name != "clump2" or not (1.0 < aspect <= 3.0):
+        raise InputError(f"grains={grains!r}: use 'balls', 'clump2' (a two-pebble dumbbell, "
+                         "aspect ratio 1.5) or 'clump2:A' with 1 < A <= 3.")
+    r_p = 1.0 / aspect                                  # reach r_p + s/2 = 1
+    p = np.zeros((2, dim))
+    p[:, 0] = [-(1.0 - r_p), 1.0 - r_p]
+    return ClumpTemplate(p, r_p)
+
+
 def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,
                  rotation=True, progress=False, threads=None, baffle_velocity=None,
-                 packing=None):
+                 packing=None, grains=None):
     """The scene of a case: box, baffles and a settled column (baffle 1 still in place).
 
     ``scale`` multiplies the ball radii (``scale > 1``: fewer, larger balls).
     ``packing`` is :func:`pack_column`'s method (default :data:`DEFAULT_PACKING`).
+    ``grains`` (:func:`grain_template`): ``'balls'`` (default), or clumps inscribed in
+    the packed balls (each with the ball's centre and reach, turned at random from
+    ``seed``): the column is then as many grains, less solid (its porosity is reported).
     Returns ``(scene, info)`` with ``info = dict(L, H, S, porosity, ...)``.
     """
     L, H, S = case_geometry(case, length, height)
+    template = grain_template(grains, dim)
     r_min = TABLE1["r_min"] * scale
     pos, radius = pack_column(dim, L, H, r_min=r_min, seed=seed, progress=progress,
                               threads=threads, method=packing)
     scene = Scene(dim=dim, rotation=rotation)
-    scene.add_balls(pos, radius, density=TABLE1["density"])
+    if template is None:
+        scene.add_balls(pos, radius, density=TABLE1["density"])
+    else:
+        add_clumps(scene, template, pos, None, TABLE1["density"], None, None, seed,
+                   scale=radius / template.reach)
     for w in column_walls(dim, L, S, baffle_velocity=baffle_velocity):
         scene.add_wall(w)
+    solid = _solid_volume(scene, template, pos, radius, dim, L, H)
     info = dict(case=case, dim=dim, L=L, H=H, S=S, scale=scale, seed=seed,
-                particles=len(radius), porosity=column_porosity(pos, radius, dim, L, H),
+                particles=len(radius), porosity=solid, grains=str(grains or "balls"),
                 paper_particles=CASES[case][0] if length is None and height is None else None)
     return scene, info
+
+
+def _solid_volume(scene, template, pos, radius, dim, L, H):
+    """The column's porosity: of its balls, or of its clumps (each a fixed fraction of
+    the ball it is inscribed in)."""
+    porosity = column_porosity(pos, radius, dim, L, H)
+    if template is None:
+        return porosity
+    return float(1.0 - (1.0 - porosity) * template.volume / float(ball_volume(1.0, dim)))
 
 
 #: Rolling resistance and normal restitution chosen by ``granular calibrate`` on cases
@@ -410,21 +449,22 @@ def baffle_clear_time(H, r_max, baffle_speed):
 def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, model=None,
                  local_damping=0.0, baffle_speed=None, max_time=None, check_every=0.05,
                  rest_energy=0.01, progress=False, rotation=True, threads=None, safety=0.5,
-                 skin=None, packing=None, deactivation=None):
+                 skin=None, packing=None, deactivation=None, grains=None):
     """Build a case, withdraw baffle 1, run until the deposit rests; measure it.
 
     ``model`` defaults to Table 1 with the :data:`CALIBRATED` rolling resistance and
     restitution (the main job's model). ``safety`` (timestep as a fraction of the
     critical one) and ``skin`` [m] go to the :class:`~granular.cycle.Simulation`;
     ``packing`` is :func:`pack_column`'s method (default :data:`DEFAULT_PACKING`);
-    ``deactivation`` (opt-in) puts resting balls to sleep (:mod:`granular.sleep`).
+    ``deactivation`` (opt-in) puts resting balls to sleep (:mod:`granular.sleep`);
+    ``grains`` builds the column of clumps (:func:`column_scene`).
 
     Returns ``(sim, result)``; ``result`` holds the measurements, the end reason
     (``'rest'``, ``'time cap'`` or ``'interrupted'``) and run statistics.
     """
     import time as _time
     scene, info = column_scene(case, dim, scale, length, height, seed, rotation=rotation,
-                               threads=threads, packing=packing,
+                               threads=threads, packing=packing, grains=grains,
                                baffle_velocity=walls.lift(baffle_speed, dim) if baffle_speed
                                else None)
     model = model or default_model(**CALIBRATED)

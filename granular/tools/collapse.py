@@ -18,7 +18,8 @@ DEFAULT_RESTITUTION = CALIBRATED["restitution"]
 def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, seed=0,
                      rr_fric=DEFAULT_RR_FRIC, restitution=DEFAULT_RESTITUTION, fric=None,
                      local_damping=0.0, baffle_speed=None, max_time=None, threads=None,
-                     json_path=None, progress=False, packing=None, deactivation=None):
+                     json_path=None, progress=False, packing=None, deactivation=None,
+                     grains=None):
     """Run a case's collapse with the main job's model; returns ``(sim, result)``.
 
     With no arguments this is ``granular collapse``: case 1 in 2D at the paper's size, with
@@ -57,6 +58,9 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
         How the column is packed (default: distributed in 3D, poured in 2D).
     deactivation : granular.Deactivation or True, optional
         Put resting balls to sleep (opt-in; see :mod:`granular.sleep`).
+    grains : {"balls", "clump2", "clump2:A"}, optional
+        The column's grains: balls, or two-pebble clumps of aspect ratio 1.5 (or A)
+        (:func:`granular.scenes.collapse.grain_template`).
 
     Returns
     -------
@@ -70,7 +74,7 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
                                height=_metres(height_mm), seed=seed, model=model,
                                local_damping=local_damping, baffle_speed=baffle_speed,
                                max_time=max_time, progress=progress, threads=threads,
-                               packing=packing, deactivation=deactivation)
+                               packing=packing, deactivation=deactivation, grains=grains)
     if json_path:
         with open(json_path, "w") as f:
             json.dump(json_record(result), f, indent=2)
@@ -96,7 +100,7 @@ def collapse_summary(result):
     (:func:`granular.scenes.collapse.format_table`)."""
     lines = [
         f"granular collapse: case {result['case']}, {result['dim']}D, "
-        f"{result['particles']} balls (porosity {result['porosity']:.3f}), L = "
+        f"{result['particles']} {_grain_word(result)} (porosity {result['porosity']:.3f}), L = "
         f"{1e3 * result['L']:.0f} mm, H = {1e3 * result['H']:.0f} mm"
         + (f", S = {1e3 * result['S']:.0f} mm" if result.get("S") else ""),
         f"  {result['model']}, local damping {result['local_damping']}",
@@ -107,12 +111,17 @@ def collapse_summary(result):
     return "\n".join(lines)
 
 
+def _grain_word(result):
+    grains = result.get("grains", "balls")
+    return "balls" if grains == "balls" else f"{grains} clumps"
+
+
 def json_record(result):
     """The JSON record of a run (SI plus *_mm / *_deg figures; no arrays)."""
     keys = ("case", "dim", "particles", "height_mm", "length_mm", "angle_deg",
             "baffle2_height_mm", "baffle2_angle_deg", "sim_time_s", "steps", "wall_s",
             "energy_residual", "end", "dt_s", "porosity", "L", "H", "S", "scale", "seed",
-            "com_drop_mm", "model", "local_damping", "energy_history")
+            "com_drop_mm", "model", "local_damping", "grains", "energy_history")
     out = {}
     for k in keys:
         if k in result:

@@ -81,6 +81,14 @@ def _check_exportable(scene, model, local_damping):
                          "3D scene (e.g. column_scene(dim=3)), or run discs in granular.")
     if len(scene.balls) == 0:
         raise InputError("write_deck: the scene has no balls.")
+    if scene.bonds:
+        raise InputError("write_deck: the scene has bonded clusters; the LIGGGHTS deck has "
+                         "no bond model to carry them. Export scenes without clusters.")
+    if len(scene.clumps):
+        raise InputError(f"write_deck: the scene has {len(scene.clumps)} clumps, and "
+                         "LIGGGHTS-PUBLIC has no rigid multi-sphere bodies (that is the "
+                         "commercial LIGGGHTS-PREMIUM's multisphere); export scenes of balls "
+                         "only, or run the clumps in granular.")
     if model.dp_mode == 2 or (model.dp_mode == 3 and model.dp_sratio > 0):
         raise InputError("write_deck: dp_mode 2/3 (shear dashpot off while sliding) has no "
                          "LIGGGHTS equivalent; use dp_mode 0 or 1, or dp_sratio=0.")
