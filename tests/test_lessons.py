@@ -16,9 +16,10 @@ import pytest
 
 LESSONS = pathlib.Path(__file__).resolve().parent.parent / "lessons"
 NOTEBOOKS = sorted(LESSONS.glob("*.ipynb"))
-#: lessons that run a column collapse (several seconds each, even in the fast mode)
+#: lessons of 20 s or more even in the fast mode (a column collapse, clumps tumbling,
+#: clusters breaking)
 SLOW = {"07_column_collapse", "08_double_baffle", "09_damping_and_rolling",
-        "13_calibration_and_sensitivity"}
+        "13_calibration_and_sensitivity", "14_clumps", "15_clusters"}
 
 
 def test_lessons_exist():
