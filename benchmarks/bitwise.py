@@ -23,13 +23,21 @@ from granular.scenes.collapse import run_collapse
 from granular.scenes.pile import lattice_pile
 
 
+#: The ledger's channels hashed: those of the first fingerprints (a channel added since,
+#: like ``bond_loss`` of the clusters, would change every fingerprint without any change
+#: of the state).
+LEDGER_KEYS = ("dashpot_loss", "damping_loss", "fixity_work", "friction_loss", "gravity",
+               "kinetic", "removed", "residual", "residual_relative", "rotational", "strain",
+               "wall_work")
+
+
 def _digest(sim):
     h = hashlib.sha1()
     b = sim.balls
     for a in (b.pos, b.vel, b.angular, b.force, b.torque_angular):
         h.update(np.ascontiguousarray(a).tobytes())
     e = sim.energy()
-    h.update(np.array([e[k] for k in sorted(e)]).tobytes())
+    h.update(np.array([e[k] for k in LEDGER_KEYS]).tobytes())
     h.update(np.array([sim.steps, sim.rebuilds, len(b)]).tobytes())
     return h.hexdigest()[:16]
 

@@ -19,9 +19,13 @@ momentum (scene frame)::
 Pebbles of one clump are never a contact; a pebble's mass in its contacts (the dashpot's
 effective mass) is its clump's, as in PFC.
 """
+import pathlib
+import sys
+
 import numpy as np
 
-from reference import Reference, cross, local_damping, to_3d
+sys.path.insert(0, str(pathlib.Path(__file__).parent))   # tests/ is not a package
+from reference import Reference, cross, local_damping, to_3d  # noqa: E402
 
 
 def rodrigues(axis, angle):
