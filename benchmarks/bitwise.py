@@ -26,7 +26,7 @@ from granular.scenes.pile import lattice_pile
 #: The ledger's channels hashed: those of the first fingerprints (a channel added since,
 #: like ``bond_loss`` of the clusters, would change every fingerprint without any change
 #: of the state).
-LEDGER_KEYS = ("dashpot_loss", "damping_loss", "fixity_work", "friction_loss", "gravity",
+LEDGER_KEYS = ("damping_loss", "dashpot_loss", "fixity_work", "friction_loss", "gravity",
                "kinetic", "removed", "residual", "residual_relative", "rotational", "strain",
                "wall_work")
 
