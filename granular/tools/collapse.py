@@ -27,16 +27,13 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
 
     Parameters
     ----------
-    case : int
-        The source study's column, 1-6 (Tables 2-3).
-    dim : {2, 3}
-        Discs in the box's x-z section, or spheres in the whole box.
+    case, dim : int
+        The source study's column, 1-6 (Tables 2-3); 2 (discs in the box's x-z section)
+        or 3 (spheres in the whole box).
     scale : float
         Factor on every ball radius (> 1: fewer, larger balls).
-    length_mm, height_mm : float, optional
-        A custom column length L and height H [mm] instead of the case's.
-    seed : int
-        Seed of the column's packing.
+    length_mm, height_mm, seed : float, optional; int
+        A custom column length L and height H [mm]; the packing's seed.
     rr_fric : float
         Rolling resistance coefficient mu_r (PFC rrlinear) [-].
     restitution : float
@@ -59,15 +56,13 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
     deactivation : granular.Deactivation or True, optional
         Put resting balls to sleep (opt-in; see :mod:`granular.sleep`).
     grains : {"balls", "clump2", "clump2:A"}, optional
-        The column's grains: balls, or two-pebble clumps of aspect ratio 1.5 (or A)
-        (:func:`granular.scenes.collapse.grain_template`).
+        Balls, or two-pebble clumps (:func:`granular.scenes.collapse.grain_template`).
 
     Returns
     -------
-    sim : granular.Simulation
-        The simulation, at the end of the run.
-    result : dict
-        What :func:`granular.scenes.collapse.run_collapse` returns.
+    sim, result : granular.Simulation, dict
+        The simulation at the end of the run, and what
+        :func:`granular.scenes.collapse.run_collapse` returns.
     """
     model = _job_model(rr_fric, restitution, fric)
     sim, result = run_collapse(case=case, dim=dim, scale=scale, length=_metres(length_mm),
