@@ -123,7 +123,7 @@ class ClumpSet:
         return other
 
 
-def add_clump(scene, pebble_pos, pebble_radius, density, vel, omega, props=None):
+def add_clump(scene, pebble_pos, pebble_radius, density, vel, omega):
     """Scene.add_clump's work: one rigid clump of pebbles at scene positions."""
     dim = scene.dim
     pos = np.asarray(pebble_pos, dtype=float)
@@ -131,10 +131,7 @@ def add_clump(scene, pebble_pos, pebble_radius, density, vel, omega, props=None)
         raise InputError(f"add_clump: pebble_pos must have shape (k, {dim}) for a {dim}D "
                          f"scene; got {pos.shape}.")
     density = _positive("density", density, "kg/m^3")
-    if props is None:
-        mass, centroid, inertia, _ = mass_properties(pos, pebble_radius, density)
-    else:
-        mass, centroid, inertia = props
+    mass, centroid, inertia, _ = mass_properties(pos, pebble_radius, density)
     moments, axes = _principal(inertia, dim)
     v = _vector("vel", vel, dim, f"({dim},) [m/s]")
     w = _vector("omega", omega, _vec.angular_dim(dim), "a number in 2D, (3,) in 3D [rad/s]")
@@ -151,7 +148,7 @@ def add_clump(scene, pebble_pos, pebble_radius, density, vel, omega, props=None)
     c.body.append(np.column_stack([body, np.zeros(len(r))]) if dim == 2 else body)
     c.mass.append(np.float64(mass))
     c.centroid.append(centroid)
-    c.principal.append(moments * (1.0 if props is None else 1.0))
+    c.principal.append(moments)
     c.quat.append(np.array([1.0, 0, 0, 0]) if dim == 2 else quaternion_of(axes))
     c.vel.append(v)
     c.omega.append(w3)

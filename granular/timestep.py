@@ -58,9 +58,9 @@ def _bond_springs(bonds, n, dim):
     k, k_rot = np.zeros(n), np.zeros(n)
     if bonds is None or not len(bonds):
         return k, k_rot
-    r = bonds.props[:, 5]
-    A, I, J = (2 * r, 2 / 3 * r ** 3, 0 * r) if dim == 2 else \
-        (np.pi * r * r, np.pi * r ** 4 / 4, np.pi * r ** 4 / 2)
+    from .contact.bond import sections
+    A, I, J = sections(bonds.props[:, 5], dim)
+    J = J if dim == 3 else 0.0 * J                       # no twist in 2D
     kn, ks = bonds.props[:, 0], bonds.props[:, 1]
     for end in (0, 1):
         np.add.at(k, bonds.pairs[:, end], (kn + ks) * A)

@@ -323,7 +323,7 @@ class Bonds:
 
     def strain_energies(self):
         """Energy stored in each bond now [J] (0 for a broken one)."""
-        A, I, J = _sections(self.props[:, 5], self.dim)
+        A, I, J = sections(self.props[:, 5], self.dim)
         kn, ks = self.props[:, 0], self.props[:, 1]
         e = 0.5 * (self.normal_force ** 2 / (kn * A)
                    + np.sum(self.shear_force ** 2, axis=1) / (ks * A)
@@ -333,10 +333,11 @@ class Bonds:
         return e * self.intact
 
 
-def _sections(r, dim):
+def sections(r, dim):
+    """(A, I, J) of cements of radii ``r``, as arrays (NumPy twin of :func:`section`)."""
     if dim == 2:
         return 2.0 * r, 2.0 / 3.0 * r ** 3, np.ones_like(r)
     return np.pi * r * r, 0.25 * np.pi * r ** 4, 0.5 * np.pi * r ** 4
 
 
-__all__ = ["ParallelBond", "Bonds", "bond_kernels", "section", "INTACT", "TENSILE", "SHEAR"]
+__all__ = ["ParallelBond", "Bonds", "bond_kernels", "section", "sections", "INTACT", "TENSILE", "SHEAR"]
