@@ -3,10 +3,12 @@
     python benchmarks/collapse_results.py --dim 2              # all six cases, full size
     python benchmarks/collapse_results.py --dim 3 --scale 2    # 3D with 2x larger balls
     python benchmarks/collapse_results.py --dim 2 --seed 1     # a second packing
+    python benchmarks/collapse_results.py --dim 3 --scale 2 --grains clump2 --rr-fric 0
+                                                               # grains of shape, no rolling resistance
     python benchmarks/collapse_results.py --table              # print the markdown tables
 
-Each run writes docs/results/case{N}_{dim}d_s{scale}.json (the `granular collapse --json`
-record) and a figure beside it.
+Each run writes docs/results/case{N}_{dim}d_s{scale}[_seed{S}][_{grains}].json (the
+`granular collapse --json` record) and a figure beside it.
 """
 import argparse
 import glob
@@ -22,11 +24,12 @@ sys.path.insert(0, os.path.join(HERE, ".."))
 from granular.scenes.collapse import CASES, TABLE4, TABLE5  # noqa: E402
 
 
-def run(case, dim, scale, seed, extra):
-    stem = os.path.join(OUT, f"case{case}_{dim}d_s{scale:g}" + (f"_seed{seed}" if seed else ""))
+def run(case, dim, scale, seed, grains, extra):
+    stem = os.path.join(OUT, f"case{case}_{dim}d_s{scale:g}" + (f"_seed{seed}" if seed else "")
+                        + ("" if grains == "balls" else "_" + grains.replace(":", "_")))
     cmd = [sys.executable, "-m", "granular.cli", "collapse", "--case", str(case), "--dim",
-           str(dim), "--scale", str(scale), "--seed", str(seed), "--json", stem + ".json",
-           "--plot", stem + ".png", "--quiet"] + extra
+           str(dim), "--scale", str(scale), "--seed", str(seed), "--grains", grains,
+           "--json", stem + ".json", "--plot", stem + ".png", "--quiet"] + extra
     print(" ".join(cmd[2:]), flush=True)
     subprocess.run(cmd, check=True)
 
@@ -36,11 +39,12 @@ def table():
     for path in sorted(glob.glob(os.path.join(OUT, "case*.json"))):
         with open(path) as f:
             r = json.load(f)
-        rows.setdefault((r["dim"], r["scale"], r.get("seed", 0)), []).append(r)
-    for (dim, scale, seed), runs in sorted(rows.items()):
+        rows.setdefault((r["dim"], r["scale"], r.get("seed", 0), r.get("grains", "balls")),
+                        []).append(r)
+    for (dim, scale, seed, grains), runs in sorted(rows.items()):
         runs.sort(key=lambda r: r["case"])
         print(f"\n### {dim}D, ball radii x{scale:g}" + (f", packing seed {seed}" if seed else "")
-              + "\n")
+              + ("" if grains == "balls" else f", grains {grains}") + "\n")
         print("| case | balls (paper) | porosity | H mm: ours / PFC / test | L mm: ours / PFC / "
               "test | angle °: ours / PFC / test | baffle 2 H mm, angle °: ours / PFC | dt s | "
               "steps | sim s | wall s | end | residual |")
@@ -94,6 +98,7 @@ def main():
     p.add_argument("--scale", type=float, default=1.0)
     p.add_argument("--cases", default="1,2,3,4,5,6")
     p.add_argument("--seed", type=int, default=0, help="packing seed")
+    p.add_argument("--grains", default="balls", help="balls, clump2 or clump2:A")
     p.add_argument("--table", action="store_true")
     args, extra = p.parse_known_args()
     if args.table:
@@ -102,7 +107,7 @@ def main():
         return
     os.makedirs(OUT, exist_ok=True)
     for c in [int(x) for x in args.cases.split(",")]:
-        run(c, args.dim, args.scale, args.seed, extra)
+        run(c, args.dim, args.scale, args.seed, args.grains, extra)
 
 
 if __name__ == "__main__":

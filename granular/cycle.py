@@ -235,9 +235,10 @@ class Simulation:
     def contacts(self):
         """Read-only views of the contacts now: ``.ball_ball`` and ``.ball_facet``
         (:class:`~granular.contact.state.ContactView`: pairs, touching, normal, overlap,
-        force, history)."""
-        return Contacts(self.ball_contacts.view(self.balls),
-                        self.facet_contacts.view(self.balls, self.walls.facet_wall))
+        force, history, clump)."""
+        body = self.clumps.body
+        return Contacts(self.ball_contacts.view(self.balls, body),
+                        self.facet_contacts.view(self.balls, self.walls.facet_wall, body))
 
     def energy(self):
         """The energy ledger at the current time [J], with its balance residual.

@@ -32,6 +32,41 @@ def _damped(f, v, alpha):
             f[2] - alpha * abs(f[2]) * math.copysign(1.0, v[2]) * (v[2] != 0.0))
 
 
+@inline
+def _kick_one(balls, i, alpha, dt_kick, dt_full, dim, rotation):
+    """Ball i's velocity (and spin) advanced by ``a dt_kick`` (Eq. (11)–Eq. (14)), stored;
+    returns (new velocity, damping loss, fixity work, step bound / radius)."""
+    _, vel, omega, radius, mass, inertia, fixed, force, torque = balls
+    v = V.load(vel, i, dim)
+    f = V.load(force, i, dim)
+    w = V.load_angular(omega, i, dim) if rotation else V.ZERO
+    mo = V.load_angular(torque, i, dim) if rotation else V.ZERO
+    if fixed[i]:                                         # held velocity
+        # code 2: a pebble, which its clump moves (and books): no fixity work
+        work = -(V.dot(f, v) + V.dot(mo, w)) * dt_kick if fixed[i] == 1 else 0.0
+        return v, 0.0, work, V.norm(v) * dt_full / radius[i]
+    if alpha > 0.0:
+        fd = _damped(f, v, alpha)
+        md = _damped(mo, w, alpha) if rotation else V.ZERO
+    else:
+        fd = f
+        md = mo
+    v_new = V.add(v, V.scale(fd, dt_kick / mass[i]))      # Eq. (11)
+    V.store(vel, i, v_new, dim)
+    loss = 0.0
+    if alpha > 0.0:
+        v_mid = V.scale(V.add(v, v_new), 0.5)
+        loss -= V.dot(V.sub(fd, f), v_mid) * dt_kick
+    if rotation:
+        w_new = V.add(w, V.scale(md, dt_kick / inertia[i]))  # Eq. (12)–Eq. (14)
+        V.store_angular(omega, i, w_new, dim)
+        if alpha > 0.0:
+            w_mid = V.scale(V.add(w, w_new), 0.5)
+            loss -= V.dot(V.sub(md, mo), w_mid) * dt_kick
+    a = V.norm(V.scale(f, 0.5 * dt_full / mass[i]))
+    return v_new, loss, 0.0, (V.norm(v_new) + a) * dt_full / radius[i]
+
+
 @functools.lru_cache(maxsize=None)
 def motion_kernels(dim, rotation):
     """Compiled ``(gather, kick, kick_and_drift)`` kernels for one dimension.
@@ -69,40 +104,6 @@ def motion_kernels(dim, rotation):
             if rotation:
                 V.store_angular(torque, i, m, dim)
 
-    @inline
-    def kick_one(balls, i, alpha, dt_kick, dt_full):
-        """Ball i's velocity (and spin) advanced by ``a dt_kick`` (Eq. (11)–Eq. (14)), stored;
-        returns (new velocity, damping loss, fixity work, step bound / radius)."""
-        _, vel, omega, radius, mass, inertia, fixed, force, torque = balls
-        v = V.load(vel, i, dim)
-        f = V.load(force, i, dim)
-        w = V.load_angular(omega, i, dim) if rotation else V.ZERO
-        mo = V.load_angular(torque, i, dim) if rotation else V.ZERO
-        if fixed[i]:                                         # held velocity
-            # code 2: a pebble, which its clump moves (and books): no fixity work
-            work = -(V.dot(f, v) + V.dot(mo, w)) * dt_kick if fixed[i] == 1 else 0.0
-            return v, 0.0, work, V.norm(v) * dt_full / radius[i]
-        if alpha > 0.0:
-            fd = _damped(f, v, alpha)
-            md = _damped(mo, w, alpha) if rotation else V.ZERO
-        else:
-            fd = f
-            md = mo
-        v_new = V.add(v, V.scale(fd, dt_kick / mass[i]))      # Eq. (11)
-        V.store(vel, i, v_new, dim)
-        loss = 0.0
-        if alpha > 0.0:
-            v_mid = V.scale(V.add(v, v_new), 0.5)
-            loss -= V.dot(V.sub(fd, f), v_mid) * dt_kick
-        if rotation:
-            w_new = V.add(w, V.scale(md, dt_kick / inertia[i]))  # Eq. (12)–Eq. (14)
-            V.store_angular(omega, i, w_new, dim)
-            if alpha > 0.0:
-                w_mid = V.scale(V.add(w, w_new), 0.5)
-                loss -= V.dot(V.sub(md, mo), w_mid) * dt_kick
-        a = V.norm(V.scale(f, 0.5 * dt_full / mass[i]))
-        return v_new, loss, 0.0, (V.norm(v_new) + a) * dt_full / radius[i]
-
     @pjit
     def kick(balls, alpha, dt_kick, dt_full):
         n = balls[1].shape[0]
@@ -110,7 +111,7 @@ def motion_kernels(dim, rotation):
         fixity_work = 0.0
         step = 0.0
         for i in prange(n):
-            _, loss, work, bound = kick_one(balls, i, alpha, dt_kick, dt_full)
+            _, loss, work, bound = _kick_one(balls, i, alpha, dt_kick, dt_full, dim, rotation)
             damping_loss += loss
             fixity_work += work
             step = max(step, bound)
@@ -127,7 +128,7 @@ def motion_kernels(dim, rotation):
         fixity_work = 0.0
         moved2 = 0.0
         for i in prange(n):
-            v, loss, work, _ = kick_one(balls, i, alpha, 0.5 * dt, dt)
+            v, loss, work, _ = _kick_one(balls, i, alpha, 0.5 * dt, dt, dim, rotation)
             damping_loss += loss
             fixity_work += work
             x = V.add(V.load(pos, i, dim), V.scale(v, dt))

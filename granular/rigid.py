@@ -108,6 +108,49 @@ def _store3(a, i, v):
     a[i, 2] = v[2]
 
 
+@inline
+def _kick_one(clumps, c, alpha, dt_kick, dim, rotation):
+    """Clump c's v and L advanced by its force and moment for dt_kick; returns
+    (v, L, w, local-damping loss)."""
+    _, vel, quat, momentum, omega, mass, principal, force, torque = clumps[:9]
+    v = V.load(vel, c, dim)
+    f = V.load(force, c, dim)
+    L = _load3(momentum, c)
+    m = _load3(torque, c)
+    w = _load3(omega, c)
+    fd = _damped(f, v, alpha) if alpha > 0.0 else f
+    md = _damped(m, w, alpha) if alpha > 0.0 else m
+    v_new = V.add(v, V.scale(fd, dt_kick / mass[c]))
+    loss = -V.dot(V.sub(fd, f), V.scale(V.add(v, v_new), 0.5)) * dt_kick
+    if not rotation:
+        return v_new, L, w, loss
+    L_new = V.add(L, V.scale(md, dt_kick))
+    w_new = angular_velocity(_load4(quat, c), L_new, _load3(principal, c))
+    loss -= V.dot(V.sub(md, m), V.scale(V.add(w, w_new), 0.5)) * dt_kick
+    return v_new, L_new, w_new, loss
+
+
+@inline
+def _follow(clumps, c, balls, x, v, w, q, dim, rotation):
+    """Place clump c's pebbles on the body; returns the largest squared displacement
+    of a pebble since the last neighbour build (the ``pos_at_build`` of ``balls``)."""
+    start, pebble_ball, pebble_body = clumps[9], clumps[10], clumps[11]
+    pos, vel, spin, pos_at_build = balls
+    moved2 = 0.0
+    for k in range(start[c], start[c + 1]):
+        p = pebble_ball[k]
+        r = rotate(q, _load3(pebble_body, k))
+        xp = V.add(x, r)
+        V.store(pos, p, xp, dim)
+        V.store(vel, p, V.add(v, V.cross(w, r)), dim)
+        if rotation:
+            V.store_angular(spin, p, w, dim)
+        d = V.sub(xp, V.load(pos_at_build, p, dim))
+        d2 = V.dot(d, d)
+        moved2 = max(moved2, d2 if d2 < math.inf else math.inf)
+    return moved2
+
+
 @functools.lru_cache(maxsize=None)
 def clump_kernels(dim, rotation):
     """Compiled ``(kick_and_drift, gather_and_kick)`` of the clumps, for one dimension.
@@ -115,47 +158,6 @@ def clump_kernels(dim, rotation):
     ``clumps`` is the tuple of :meth:`granular.clumps.Clumps.arrays`, ``balls`` the balls'
     (the pebbles are balls: the clump kernels write their pos, vel and omega).
     """
-
-    @inline
-    def kick_one(clumps, c, alpha, dt_kick):
-        """Clump c's v and L advanced by its force and moment for dt_kick; returns
-        (v, L, w, local-damping loss)."""
-        _, vel, quat, momentum, omega, mass, principal, force, torque = clumps[:9]
-        v = V.load(vel, c, dim)
-        f = V.load(force, c, dim)
-        L = _load3(momentum, c)
-        m = _load3(torque, c)
-        w = _load3(omega, c)
-        fd = _damped(f, v, alpha) if alpha > 0.0 else f
-        md = _damped(m, w, alpha) if alpha > 0.0 else m
-        v_new = V.add(v, V.scale(fd, dt_kick / mass[c]))
-        loss = -V.dot(V.sub(fd, f), V.scale(V.add(v, v_new), 0.5)) * dt_kick
-        if not rotation:
-            return v_new, L, w, loss
-        L_new = V.add(L, V.scale(md, dt_kick))
-        w_new = angular_velocity(_load4(quat, c), L_new, _load3(principal, c))
-        loss -= V.dot(V.sub(md, m), V.scale(V.add(w, w_new), 0.5)) * dt_kick
-        return v_new, L_new, w_new, loss
-
-    @inline
-    def follow(clumps, c, balls, x, v, w, q):
-        """Place clump c's pebbles on the body; returns the largest squared displacement
-        of a pebble since the last neighbour build (the ``pos_at_build`` of ``balls``)."""
-        start, pebble_ball, pebble_body = clumps[9], clumps[10], clumps[11]
-        pos, vel, spin, pos_at_build = balls
-        moved2 = 0.0
-        for k in range(start[c], start[c + 1]):
-            p = pebble_ball[k]
-            r = rotate(q, _load3(pebble_body, k))
-            xp = V.add(x, r)
-            V.store(pos, p, xp, dim)
-            V.store(vel, p, V.add(v, V.cross(w, r)), dim)
-            if rotation:
-                V.store_angular(spin, p, w, dim)
-            d = V.sub(xp, V.load(pos_at_build, p, dim))
-            d2 = V.dot(d, d)
-            moved2 = max(moved2, d2 if d2 < math.inf else math.inf)
-        return moved2
 
     @pjit
     def kick_and_drift(clumps, balls, alpha, dt):
@@ -166,7 +168,7 @@ def clump_kernels(dim, rotation):
         loss = 0.0
         moved2 = 0.0
         for c in prange(n):
-            v, L, w, lost = kick_one(clumps, c, alpha, 0.5 * dt)
+            v, L, w, lost = _kick_one(clumps, c, alpha, 0.5 * dt, dim, rotation)
             loss += lost
             x = V.add(V.load(pos, c, dim), V.scale(v, dt))
             q = _load4(quat, c)
@@ -179,7 +181,7 @@ def clump_kernels(dim, rotation):
             _store3(omega, c, w)
             for k in range(4):
                 quat[c, k] = q[k]
-            moved2 = max(moved2, follow(clumps, c, balls, x, v, w, q))
+            moved2 = max(moved2, _follow(clumps, c, balls, x, v, w, q, dim, rotation))
         return loss, math.sqrt(moved2)
 
     @pjit
@@ -207,7 +209,7 @@ def clump_kernels(dim, rotation):
                     m = V.add(m, V.add(V.load_angular(ball_torque, p, dim), V.cross(r, f_p)))
             V.store(force, c, f, dim)
             _store3(torque, c, m)
-            v, L, w, lost = kick_one(clumps, c, alpha, dt_kick)
+            v, L, w, lost = _kick_one(clumps, c, alpha, dt_kick, dim, rotation)
             loss += lost
             V.store(vel, c, v, dim)
             _store3(momentum, c, L)

@@ -190,6 +190,80 @@ def test_a_sled_of_pebbles_slides_down_at_g_sin_minus_mu_cos(dim):
     assert abs(sim.clumps.omega[0] if dim == 2 else np.linalg.norm(sim.clumps.omega[0])) < 0.5
 
 
+def incline(dim, theta, model):
+    """A dumbbell lying along an incline of angle theta (gravity turned, the floor flat)."""
+    g = np.zeros(dim)
+    g[0], g[-1] = 9.81 * np.sin(theta), -9.81 * np.cos(theta)
+    s = gr.Scene(dim=dim, gravity=g, domain=((-0.1,) * dim, (0.4,) * dim))
+    s.add_wall(gr.walls.box((-0.05,) * (dim - 1) + (0.0,), (0.3,) * dim))
+    p, r = dumbbell(dim, x=0.1)
+    s.add_clump(p, r, 2500.0)
+    return gr.Simulation(s, model, local_damping=0.7)
+
+
+def test_a_clump_at_rest_on_an_incline_is_held_by_friction(dim):
+    """tan(theta) < mu: the dumbbell stays; the floor carries its whole weight, m g cos
+    along the normal and m g sin along the slope (the friction that holds it): the force
+    on the floor is m g."""
+    theta = np.radians(20.0)
+    sim = incline(dim, theta, gr.LinearModel(emod=1e6, kratio=1.0, fric=0.5, dp_nratio=0.3))
+    sim.run(time=0.1)
+    x_start = sim.clumps.pos[0].copy()
+    sim.run(time=0.4)
+    weight = sim.clumps.mass[0] * 9.81
+    floor = sim.wall_forces()[0]
+    assert floor[-1] == pytest.approx(-weight * np.cos(theta), rel=1e-6)
+    assert floor[0] == pytest.approx(weight * np.sin(theta), rel=1e-6)
+    assert np.linalg.norm(sim.clumps.pos[0] - x_start) < 1e-7       # no creep
+    assert np.linalg.norm(sim.clumps.vel[0]) < 1e-6
+
+
+def rocking_time(phi, phi_start, m, inertia, arm, r, g=9.81, points=32):
+    """Hand result: the time a dumbbell takes to fall from tilt phi_start to phi, pivoting
+    on its lower pebble, which rolls on the floor without slipping.
+
+    The lower pebble's centre is at (x0 - r phi, r); the centroid is ``arm`` from it
+    along the axis at angle phi. Energy: 1/2 J(phi) phi'^2 = m g arm (sin phi_start -
+    sin phi), with J = m (r^2 + 2 r arm sin phi + arm^2) + I. With phi = phi_start - u^2
+    the integrand of t = -int dphi / phi' is smooth: Gauss-Legendre in u.
+    """
+    u, w = np.polynomial.legendre.leggauss(points)
+    top = np.sqrt(phi_start - phi)
+    u = 0.5 * top * (u + 1.0)
+    a = phi_start - u * u
+    J = m * (r * r + 2.0 * r * arm * np.sin(a) + arm * arm) + inertia
+    drop = (np.sin(phi_start) - np.sin(a)) / np.maximum(u * u, 1e-300)
+    drop = np.where(u > 0, drop, np.cos(phi_start))
+    return 0.5 * top * np.sum(w * 2.0 / np.sqrt(2.0 * m * g * arm * drop / J))
+
+
+def test_a_tilted_dumbbell_rocks_down_on_its_lower_pebble_as_by_hand(dim):
+    """Released at 30 degrees on one pebble, the dumbbell pivots on it, rolling without
+    slip (high friction, stiff contact): its tilt against time is the energy integral of
+    :func:`rocking_time`, until the raised pebble lands."""
+    r, gap, phi_start = 0.008, 0.012, np.radians(30.0)
+    s = gr.Scene(dim=dim, domain=((-0.1,) * dim, (0.3,) * dim))
+    s.add_wall(gr.walls.box((-0.05,) * (dim - 1) + (0.0,), (0.25,) * dim))
+    p = np.zeros((2, dim))
+    p[:, 0] = [0.1, 0.1 + gap * np.cos(phi_start)]
+    p[:, -1] = [r, r + gap * np.sin(phi_start)]
+    if dim == 3:
+        p[:, 1] = 0.1
+    s.add_clump(p, r, 2500.0)
+    sim = gr.Simulation(s, gr.LinearModel(emod=3e8, kratio=1.0, fric=5.0, dp_nratio=0.0))
+    c = sim.clumps
+    m, arm = c.mass[0], gap / 2
+    inertia = c.inertia[0] if dim == 2 else c.inertia[0][1, 1]
+    for phi in np.radians([25.0, 15.0, 5.0]):
+        t = rocking_time(phi, phi_start, m, inertia, arm, r)
+        sim.run(time=t - sim.time)
+        axis = sim.balls.pos[1] - sim.balls.pos[0]
+        tilt = np.arctan2(axis[-1], axis[0])
+        assert np.degrees(tilt) == pytest.approx(np.degrees(phi), abs=0.02)
+    # the lower pebble rolled: its centre moved by -r (phi_start - phi), no slip
+    assert sim.balls.pos[0, 0] - 0.1 == pytest.approx(r * (phi_start - tilt), rel=1e-3)
+
+
 def test_the_ledger_closes_with_clumps_falling_in_a_box(dim):
     s = box_scene(dim)
     template = gr.ClumpTemplate(*dumbbell(dim, x=0.0, gap=0.01, r=0.007))
@@ -201,9 +275,13 @@ def test_the_ledger_closes_with_clumps_falling_in_a_box(dim):
     e = sim.energy()
     assert e["friction_loss"] > 0 and e["dashpot_loss"] > 0
     assert abs(e["residual_relative"]) < 2e-2
-    pairs = sim.contacts.ball_ball.pairs
+    view = sim.contacts.ball_ball
     body = sim.clumps.body
-    assert np.all((body[pairs[:, 0]] < 0) | (body[pairs[:, 0]] != body[pairs[:, 1]]))
+    assert np.array_equal(view.clump, body[view.pairs])          # the contact view's bodies
+    assert np.all((view.clump[:, 0] < 0) | (view.clump[:, 0] != view.clump[:, 1]))
+    assert (view.clump >= 0).any() and (view.clump < 0).any()
+    walls = sim.contacts.ball_facet
+    assert np.array_equal(walls.clump, body[walls.pairs[:, 0]]) and (walls.clump >= 0).any()
     assert np.all(sim.clumps.pos[:, -1] > 0) and np.all(sim.clumps.pos[:, -1] < 0.2)
 
 
@@ -342,19 +420,24 @@ def test_the_dumbbell_grain_has_its_aspect_ratio_and_reach(dim):
             grain_template(bad, dim)
 
 
-def test_a_column_of_clumps_has_a_clump_in_each_packed_ball():
-    from granular.scenes.collapse import column_scene
-    balls, info_b = column_scene(1, dim=2, scale=3.0)
-    grains, info_c = column_scene(1, dim=2, scale=3.0, grains="clump2")
-    n = len(balls.balls)
-    assert len(grains.clumps) == n == info_c["particles"] and len(grains.balls) == 2 * n
-    centres = np.array(grains.clumps.centroid)
-    assert np.allclose(centres, balls.balls.pos)
-    reach = np.array([np.linalg.norm(grains.balls.pos[p] - c, axis=1).max()
-                      + grains.balls.radius[p].max()
-                      for p, c in zip(grains.clumps.pebbles, centres)])
-    assert np.allclose(reach, balls.balls.radius)             # inscribed: no new overlaps
-    assert info_c["porosity"] > info_b["porosity"]
+def test_a_column_of_clumps_settles_denser_than_inscribed_and_fills_h(tmp_path,
+                                                                     monkeypatch):
+    """The clumps, inscribed in a taller ball packing, settle to the porosity of settled
+    dumbbells (below the inscribed one) and still fill the column to H."""
+    from granular.scenes.collapse import TABLE1, column_porosity, column_scene, pack_column
+    monkeypatch.setenv("GRANULAR_CACHE_DIR", str(tmp_path))
+    grains, info = column_scene(1, dim=2, scale=3.0, grains="clump2")
+    L, H = info["L"], info["H"]
+    ball_pos, ball_radius = pack_column(2, L, H, r_min=3.0 * TABLE1["r_min"])
+    inscribed = 1.0 - (1.0 - column_porosity(ball_pos, ball_radius, 2, L, H)) * 0.71511
+    assert 0.1 < info["porosity"] < inscribed - 0.1
+    c = np.array(grains.clumps.centroid)
+    assert len(c) == info["particles"] == len(grains.balls) // 2
+    assert c[:, -1].max() <= H and c[:, -1].max() > H - 2.0 * ball_radius.max()
+    assert c[:, 0].min() > 0 and c[:, 0].max() < L
+    again, info_again = column_scene(1, dim=2, scale=3.0, grains="clump2")    # cached
+    assert np.array_equal(again.balls.pos, grains.balls.pos)
+    assert len(list(tmp_path.rglob("*.npz"))) >= 2
 
 
 def test_the_cli_refuses_an_unknown_grain_in_one_line(capsys):

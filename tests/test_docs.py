@@ -23,7 +23,9 @@ import urllib.parse
 
 import pytest
 
-pytestmark = pytest.mark.slow   # the whole site, and every lesson unless test_lessons ran them
+#: slow: the whole site, and every lesson unless test_lessons ran them; one xdist worker
+#: runs the lessons and the site, so the site renders the lessons that worker executed
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("lessons")]
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 CHROMIUM = "/usr/bin/chromium"

@@ -14,6 +14,9 @@ import pathlib
 import nbformat
 import pytest
 
+#: with test_docs.py on one xdist worker: the site renders the lessons executed here
+pytestmark = pytest.mark.xdist_group("lessons")
+
 LESSONS = pathlib.Path(__file__).resolve().parent.parent / "lessons"
 NOTEBOOKS = sorted(LESSONS.glob("*.ipynb"))
 #: lessons of 20 s or more even in the fast mode (a column collapse, clumps tumbling,

@@ -7,6 +7,11 @@ run (``pytest -x``: the first failure is enough) and its lessons run as they do 
 of its tests fails and at least one of its lessons stops on a failed ``assert``. The
 report lists, for every mutation, the test and the lesson cell that caught it.
 
+A mutant's kernels run as plain Python (``NUMBA_DISABLE_JIT=1``, the same source, the
+same checks): compiling a fresh copy of every kernel for each mutant cost a minute or
+two of CPU each, running the small scenes of these tests and lessons uncompiled costs
+seconds. A mutation whose lesson is too large for that (``compiled=True``) is compiled.
+
 ``GRANULAR_MUTATIONS=name,name`` runs only those (while writing a new one);
 ``GRANULAR_MUTATION_REPORT=path`` also writes the report there.
 """
@@ -36,6 +41,7 @@ class Mutation:
     new: object        # its replacement (a tuple for a tuple)
     tests: tuple       # pytest node ids expected to catch it
     lessons: tuple     # lesson stems expected to catch it
+    compiled: bool = False   # run the mutant's kernels compiled (see the module's doc)
 
     def edits(self):
         if isinstance(self.old, str):
@@ -43,39 +49,47 @@ class Mutation:
         return tuple(zip(self.old, self.new))
 
 
+#: The reference test that catches most planted bugs in the per-contact sequence.
+REFERENCE_2D = "tests/test_reference.py::test_friction_and_rotation[2d]"
+
 MUTATIONS = (
     Mutation("contact point at the midpoint of the centres", "contact/forces.py",
              "arm_i = radius[i] - 0.5 * delta", "arm_i = 0.5 * dist",
-             ("tests/test_reference.py",), ("04_forces_and_moments",)),
+             (REFERENCE_2D,), ("04_forces_and_moments",)),
     Mutation("overlap 2 min(R) - d instead of Eq. (2)", "contact/forces.py",
              "delta = reach - dist                         # Eq. (2)",
              "delta = 2.0 * min(radius[i], radius[j]) - dist",
-             ("tests/test_reference.py",), ("01_contact_geometry",)),
+             ("tests/test_reference.py::test_frictionless_without_rotation[2d]",),
+             ("01_contact_geometry",)),
     Mutation("no turn of the stored shear force into the contact plane",
              "contact/tangential.py",
              "    if b2 > 0.0 and b2 != old2:\n        return V.scale(b, math.sqrt(old2 / b2))\n"
              "    return b",
              "    return a",
-             ("tests/test_reference.py",), ("03_shear_force",)),
+             (REFERENCE_2D,), ("03_shear_force",)),
     Mutation("rolling resistance off in the kernels", "contact/linear.py",
              "    m_roll = V.ZERO\n    if rolling:", "    m_roll = V.ZERO\n    if False:",
-             ("tests/test_rolling.py",), ("07_column_collapse",)),
+             ("tests/test_rolling.py::test_rolling_ball_decelerates_at_mu_r_g_over_one_plus_beta[2d]",),
+             ("07_column_collapse",), compiled=True),
     Mutation("beta of a sphere for a disc", "_vec.py",
              "return 0.5 if dim == 2 else 0.4", "return 0.4",
-             ("tests/test_physics.py",), ("05_law_of_motion",)),
+             ("tests/test_physics.py::test_ball_on_incline[2d-roll-gravity]",),
+             ("05_law_of_motion",)),
     Mutation("deformability rule with the larger radius", "contact/linear.py",
              "        r_bar = min(r1, r2)", "        r_bar = max(r1, r2)",
-             ("tests/test_physics.py", "tests/test_reference.py"), ("02_normal_force",)),
+             ("tests/test_physics.py::test_deformability_rule[2d]",), ("02_normal_force",)),
     Mutation("no Coulomb cap", "contact/linear.py",
              "sliding = trial2 > f_max * f_max", "sliding = False",
-             ("tests/test_physics.py",), ("03_shear_force",)),
+             ("tests/test_physics.py::test_shear_force_saturates_at_coulomb_limit[2d]",),
+             ("03_shear_force",)),
     Mutation("moment of the contact force with the wrong sign", "contact/sequence.py",
              "m_1 = V.scale(n_x_f, -arms[0])", "m_1 = V.scale(n_x_f, arms[0])",
-             ("tests/test_reference.py",), ("04_forces_and_moments",)),
+             (REFERENCE_2D,), ("04_forces_and_moments",)),
     Mutation("dashpot mode 1 ignored (tension allowed)", "contact/linear.py",
              "if (mode == 1.0 or mode == 3.0) and fn_spring + fn_dash < 0.0:",
              "if False:",
-             ("tests/test_reference.py",), ("06_explicit_cycle",)),
+             ("tests/test_reference.py::test_rolling_resistance_and_dashpots[2d-1]",),
+             ("06_explicit_cycle",)),
     Mutation("local damping with the wrong sign", "motion.py",
              "    return (f[0] - alpha * abs(f[0]) * math.copysign(1.0, v[0]) * (v[0] != 0.0),\n"
              "            f[1] - alpha * abs(f[1]) * math.copysign(1.0, v[1]) * (v[1] != 0.0),\n"
@@ -83,11 +97,13 @@ MUTATIONS = (
              "    return (f[0] + alpha * abs(f[0]) * math.copysign(1.0, v[0]) * (v[0] != 0.0),\n"
              "            f[1] + alpha * abs(f[1]) * math.copysign(1.0, v[1]) * (v[1] != 0.0),\n"
              "            f[2] + alpha * abs(f[2]) * math.copysign(1.0, v[2]) * (v[2] != 0.0))",
-             ("tests/test_physics.py",), ("05_law_of_motion",)),
+             ("tests/test_physics.py::test_resting_overlap[2d-one_facet-local]",),
+             ("05_law_of_motion",)),
     Mutation("critical timestep estimate twice too large", "timestep.py",
              "    return min(float(dt * model.timestep_factor()), by_clumps)",
              "    return min(float(2.0 * dt * model.timestep_factor()), by_clumps)",
-             ("tests/test_physics.py",), ("06_explicit_cycle",)),
+             ("tests/test_physics.py::test_energy_ledger_closes_in_a_pile[2d]",),
+             ("06_explicit_cycle",)),
     Mutation("2D tangent with the wrong sign: t = (n2, -n1) for the spins in Eq. (6)",
              "contact/forces.py",
              ("            w_i = V.load_angular(omega, i, dim) if rotation else V.ZERO\n"
@@ -97,7 +113,7 @@ MUTATIONS = (
               " if rotation else V.ZERO\n            f_own = V.ZERO",
               "                w_j = V.scale(V.load_angular(omega, j, dim), 1.0 - 2.0 * (dim == 2))"
               " if rotation else V.ZERO"),
-             ("tests/test_reference.py",), ("03_shear_force",)),
+             (REFERENCE_2D,), ("03_shear_force",)),
 )
 
 #: Runs one lesson in the mutant's copy as tests/conftest.py does; prints the failed cell.
@@ -138,11 +154,13 @@ def _plant(where, m):
     path.write_text(text, encoding="utf-8")
 
 
-def _env(where):
+def _env(where, compiled):
     env = dict(os.environ, PYTHONPATH=str(where), NUMBA_CACHE_DIR=str(where / "numba"),
                GRANULAR_CACHE_DIR=str(where / "cache"), MPLBACKEND="Agg")
     env.setdefault("GRANULAR_LESSON_FAST", "1")
     env.pop("NUMBA_DISABLE_JIT", None)
+    if not compiled:
+        env["NUMBA_DISABLE_JIT"] = "1"
     return env
 
 
@@ -152,7 +170,7 @@ def run_mutant(m, where):
     where.mkdir(parents=True)
     _copy(where)
     _plant(where, m)
-    env = _env(where)
+    env = _env(where, m.compiled)
     origin = subprocess.run([sys.executable, "-c", "import granular; print(granular.__file__)"],
                             cwd=where, env=env, capture_output=True, text=True).stdout.strip()
     tests = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",

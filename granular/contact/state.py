@@ -43,9 +43,12 @@ class ContactView:
         Contact force on body 2 (body 1 gets minus it, Eq. (10)); zero where not touching.
     history : dict of name -> (p, width)
         The law's history columns (e.g. ``'shear'`` [N], ``'rolling'`` [N m]).
+    clump : (p, 2) int for ball-ball, (p,) int for ball-facet
+        The clump whose pebble each ball is (:mod:`granular.clumps`), -1 for a free ball.
     """
 
-    def __init__(self, kind, pairs, wall, touching, normal, overlap, force, history):
+    def __init__(self, kind, pairs, wall, touching, normal, overlap, force, history,
+                 clump):
         self.kind = kind
         self.pairs = _frozen(pairs)
         self.wall = None if wall is None else _frozen(wall)
@@ -54,6 +57,7 @@ class ContactView:
         self.overlap = _frozen(overlap)
         self.force = _frozen(force)
         self.history = {name: _frozen(value) for name, value in history.items()}
+        self.clump = _frozen(clump)
 
     def __len__(self):
         return self.pairs.shape[0]
@@ -181,9 +185,11 @@ class BallContacts(_ContactState):
         or lesson; the next cycle uses it)."""
         self.arrays.history[rows, self.columns[name]] = value
 
-    def view(self, balls):
-        """The :class:`ContactView` of the current candidates at the balls' positions."""
+    def view(self, balls, body=None):
+        """The :class:`ContactView` of the current candidates at the balls' positions
+        (``body``: each ball's clump, -1 for a free ball)."""
         a = self.arrays
+        body = _free(balls) if body is None else body
         i = owners_of(a.row_start)
         j = a.other.astype(np.int64)
         d = balls.pos[j] - balls.pos[i]
@@ -193,7 +199,8 @@ class BallContacts(_ContactState):
         overlap = balls.radius[i] + balls.radius[j] - dist
         return ContactView(self.kind, np.column_stack([i, j]), None, overlap > 0, normal,
                            overlap, a.force,
-                           {k: a.history[:, s] for k, s in self.columns.items()})
+                           {k: a.history[:, s] for k, s in self.columns.items()},
+                           np.column_stack([body[i], body[j]]))
 
 
 class FacetContacts(_ContactState):
@@ -246,16 +253,23 @@ class FacetContacts(_ContactState):
         """The ball of each candidate."""
         return owners_of(self.arrays.row_start)
 
-    def view(self, balls, facet_wall):
-        """The :class:`ContactView` of the current candidates (as of the last forces)."""
+    def view(self, balls, facet_wall, body=None):
+        """The :class:`ContactView` of the current candidates (as of the last forces;
+        ``body``: each ball's clump, -1 for a free ball)."""
         a = self.arrays
+        body = _free(balls) if body is None else body
         ball = self.ball_of()
         with np.errstate(invalid="ignore", divide="ignore"):
             normal = (a.point - balls.pos[ball]) / a.dist[:, None]
         return ContactView(self.kind, np.column_stack([ball, a.facet]),
                            facet_wall[a.facet], self.touching(), normal,
                            balls.radius[ball] - a.dist, -a.force,
-                           {k: a.history[:, s] for k, s in self.columns.items()})
+                           {k: a.history[:, s] for k, s in self.columns.items()}, body[ball])
+
+
+def _free(balls):
+    """Every ball a free one (no clump): -1 each."""
+    return np.full(len(balls), -1, dtype=np.int64)
 
 
 def _between_bodies(body, row_start, pair_j):

@@ -19,6 +19,7 @@ from ..contact.linear import LinearModel
 from ..cycle import Simulation
 from ..errors import InputError
 from ..scene import Scene
+from .clump_column import pack_clump_column
 
 BOX_M = (1.5, 0.4, 1.0)
 
@@ -82,7 +83,7 @@ def column_walls(dim, L, S=None, box=BOX_M, baffle_velocity=None):
 #: packing functions themselves: an edit to any of them makes a fresh packing.
 PACKING_SOURCES = ("cycle.py", "scene.py", "walls.py", "timestep.py", "events.py",
                    "exits.py", "running.py", "overlaps.py", "contact/law.py",
-                   "contact/state.py")
+                   "contact/state.py", "clumps.py", "scenes/clump_column.py")
 
 
 def _packing_file(*key):
@@ -329,38 +330,47 @@ def column_scene(case=1, dim=2, scale=1.0, length=None, height=None, seed=0,
 
     ``scale`` multiplies the ball radii (``scale > 1``: fewer, larger balls).
     ``packing`` is :func:`pack_column`'s method (default :data:`DEFAULT_PACKING`).
-    ``grains`` (:func:`grain_template`): ``'balls'`` (default), or clumps inscribed in
-    the packed balls (each with the ball's centre and reach, turned at random from
-    ``seed``): the column is then as many grains, less solid (its porosity is reported).
+    ``grains`` (:func:`grain_template`): ``'balls'`` (default), or clumps settled into
+    the column (:func:`pack_clumps`), each as large as one packed ball.
     Returns ``(scene, info)`` with ``info = dict(L, H, S, porosity, ...)``.
     """
     L, H, S = case_geometry(case, length, height)
     template = grain_template(grains, dim)
     r_min = TABLE1["r_min"] * scale
-    pos, radius = pack_column(dim, L, H, r_min=r_min, seed=seed, progress=progress,
-                              threads=threads, method=packing)
     scene = Scene(dim=dim, rotation=rotation)
     if template is None:
+        pos, radius = pack_column(dim, L, H, r_min=r_min, seed=seed, progress=progress,
+                                  threads=threads, method=packing)
         scene.add_balls(pos, radius, density=TABLE1["density"])
+        porosity = column_porosity(pos, radius, dim, L, H)
     else:
-        add_clumps(scene, template, pos, None, TABLE1["density"], None, None, seed,
-                   scale=radius / template.reach)
+        pos, turns, size, porosity = pack_clumps(dim, L, H, template, r_min, seed, packing,
+                                                 progress, threads)
+        add_clumps(scene, template, pos, turns if dim == 3 else
+                   np.arctan2(turns[:, 1, 0], turns[:, 0, 0]), TABLE1["density"], None,
+                   None, seed, scale=size)
     for w in column_walls(dim, L, S, baffle_velocity=baffle_velocity):
         scene.add_wall(w)
-    solid = _solid_volume(scene, template, pos, radius, dim, L, H)
     info = dict(case=case, dim=dim, L=L, H=H, S=S, scale=scale, seed=seed,
-                particles=len(radius), porosity=solid, grains=str(grains or "balls"),
+                particles=len(pos), porosity=porosity, grains=str(grains or "balls"),
                 paper_particles=CASES[case][0] if length is None and height is None else None)
     return scene, info
 
 
-def _solid_volume(scene, template, pos, radius, dim, L, H):
-    """The column's porosity: of its balls, or of its clumps (each a fixed fraction of
-    the ball it is inscribed in)."""
-    porosity = column_porosity(pos, radius, dim, L, H)
-    if template is None:
-        return porosity
-    return float(1.0 - (1.0 - porosity) * template.volume / float(ball_volume(1.0, dim)))
+def pack_clumps(dim, L, H, template, r_min, seed=0, packing=None, progress=False,
+                threads=None):
+    """A settled column of clumps of ``template`` (:mod:`granular.scenes.clump_column`),
+    each inscribed first in one ball of a taller :func:`pack_column` packing; cached as the
+    ball packings are. Returns ``(pos, turns, scale, porosity)``."""
+    def pack_balls(height):
+        return pack_column(dim, L, height, r_min=r_min, seed=seed, progress=progress,
+                           threads=threads, method=packing)
+
+    key = (dim, L, H, r_min, seed, packing, template.pebble_pos.tobytes(),
+           template.pebble_radius.tobytes(), "clumps")
+    return pack_clump_column(dim, L, H, template, pack_balls,
+                             (TABLE1["emod"], TABLE1["kratio"]), TABLE1["density"], seed,
+                             BOX_M[1], progress, threads, path=_packing_file(*key))
 
 
 #: Rolling resistance and normal restitution chosen by ``granular calibrate`` on cases
