@@ -7,13 +7,14 @@
                                                                # grains of shape, no rolling resistance
     python benchmarks/collapse_results.py --table              # print the markdown tables
 
-Each run writes docs/results/case{N}_{dim}d_s{scale}[_seed{S}][_{grains}].json (the
+Each run writes docs/results/case{N}_{dim}d_s{scale}[_seed{S}][_{grains}][{suffix}].json (the
 `granular collapse --json` record) and a figure beside it.
 """
 import argparse
 import glob
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -21,12 +22,12 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = os.path.join(HERE, "..", "docs", "results")
 
 sys.path.insert(0, os.path.join(HERE, ".."))
-from granular.scenes.collapse import CASES, TABLE4, TABLE5  # noqa: E402
+from granular.scenes.collapse import CALIBRATED, CASES, TABLE4, TABLE5  # noqa: E402
 
 
-def run(case, dim, scale, seed, grains, extra):
+def run(case, dim, scale, seed, grains, extra, suffix=""):
     stem = os.path.join(OUT, f"case{case}_{dim}d_s{scale:g}" + (f"_seed{seed}" if seed else "")
-                        + ("" if grains == "balls" else "_" + grains.replace(":", "_")))
+                        + ("" if grains == "balls" else "_" + grains.replace(":", "_")) + suffix)
     cmd = [sys.executable, "-m", "granular.cli", "collapse", "--case", str(case), "--dim",
            str(dim), "--scale", str(scale), "--seed", str(seed), "--grains", grains,
            "--json", stem + ".json", "--plot", stem + ".png", "--quiet"] + extra
@@ -39,12 +40,14 @@ def table():
     for path in sorted(glob.glob(os.path.join(OUT, "case*.json"))):
         with open(path) as f:
             r = json.load(f)
-        rows.setdefault((r["dim"], r["scale"], r.get("seed", 0), r.get("grains", "balls")),
+        rr = float(re.search(r"rr_fric=([-+.e0-9]+)", r["model"]).group(1))
+        rows.setdefault((r["dim"], r["scale"], r.get("seed", 0), r.get("grains", "balls"), rr),
                         []).append(r)
-    for (dim, scale, seed, grains), runs in sorted(rows.items()):
+    for (dim, scale, seed, grains, rr), runs in sorted(rows.items()):
         runs.sort(key=lambda r: r["case"])
         print(f"\n### {dim}D, ball radii x{scale:g}" + (f", packing seed {seed}" if seed else "")
-              + ("" if grains == "balls" else f", grains {grains}") + "\n")
+              + ("" if grains == "balls" else f", grains {grains}")
+              + ("" if rr == CALIBRATED["rr_fric"] else f", rolling resistance {rr:g}") + "\n")
         print("| case | balls (paper) | porosity | H mm: ours / PFC / test | L mm: ours / PFC / "
               "test | angle °: ours / PFC / test | baffle 2 H mm, angle °: ours / PFC | dt s | "
               "steps | sim s | wall s | end | residual |")
@@ -99,6 +102,7 @@ def main():
     p.add_argument("--cases", default="1,2,3,4,5,6")
     p.add_argument("--seed", type=int, default=0, help="packing seed")
     p.add_argument("--grains", default="balls", help="balls, clump2 or clump2:A")
+    p.add_argument("--suffix", default="", help="appended to the file names (e.g. _rr0)")
     p.add_argument("--table", action="store_true")
     args, extra = p.parse_known_args()
     if args.table:
@@ -107,7 +111,7 @@ def main():
         return
     os.makedirs(OUT, exist_ok=True)
     for c in [int(x) for x in args.cases.split(",")]:
-        run(c, args.dim, args.scale, args.seed, args.grains, extra)
+        run(c, args.dim, args.scale, args.seed, args.grains, extra, args.suffix)
 
 
 if __name__ == "__main__":

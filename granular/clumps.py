@@ -381,11 +381,12 @@ class Clumps:
         return self._balls.pos[self.pebble_ball]
 
     # -------------------------------------------------------------- ledger, exits, dt
-    def energy(self, gravity):
-        """(kinetic, rotational, gravity potential) of the clumps [J]."""
-        kinetic = 0.5 * float(np.sum(self.mass * np.sum(self.vel ** 2, axis=1)))
-        rotational = 0.5 * float(np.sum(self.angular * self.momentum))
-        return kinetic, rotational, -float(np.sum(self.mass * (self.pos @ gravity)))
+    def energy(self, gravity, which=slice(None)):
+        """(kinetic, rotational, gravity potential) of the clumps (``which`` of them) [J]."""
+        m = self.mass[which]
+        kinetic = 0.5 * float(np.sum(m * np.sum(self.vel[which] ** 2, axis=1)))
+        rotational = 0.5 * float(np.sum(self.angular[which] * self.momentum[which]))
+        return kinetic, rotational, -float(np.sum(m * (self.pos[which] @ gravity)))
 
     def whole(self, out):
         """``out`` (ball indices) with every pebble of each clump it touches."""
@@ -397,11 +398,7 @@ class Clumps:
 
     def removed_energy(self, out, gravity):
         """Kinetic and potential energy of the clumps whose pebbles are ``out``."""
-        hit = np.unique(self.body[out][self.body[out] >= 0])
-        v, m = self.vel[hit], self.mass[hit]
-        return float(0.5 * np.sum(m * np.sum(v ** 2, axis=1))
-                     + 0.5 * np.sum(self.angular[hit] * self.momentum[hit])
-                     - np.sum(m * (self.pos[hit] @ gravity)))
+        return sum(self.energy(gravity, np.unique(self.body[out][self.body[out] >= 0])))
 
     def renumber(self, keep, balls):
         """Drop the clumps whose pebbles were removed (``keep`` False); renumber the rest."""

@@ -595,6 +595,12 @@ def comparison_rows(result):
     return rows
 
 
+def grain_word(result):
+    """What the particles of a run are: 'balls', or e.g. 'clump2 clumps'."""
+    grains = result.get("grains", "balls")
+    return "balls" if grains == "balls" else f"{grains} clumps"
+
+
 def format_table(result):
     """:func:`comparison_rows` as aligned text: ours, PFC, test and the differences."""
     lines = [f"{'':32s}{'granular':>9s}   {'PFC (paper)':>11s}   {'test (lab)':>10s}"

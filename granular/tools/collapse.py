@@ -8,7 +8,8 @@ prints. The figure like the paper's Fig. 8 is drawn by
 """
 import json
 
-from ..scenes.collapse import CALIBRATED, default_model, format_table, run_collapse
+from ..scenes.collapse import (CALIBRATED, default_model, format_table, grain_word,
+                               run_collapse)
 
 #: The main job's defaults (see :data:`granular.scenes.collapse.CALIBRATED`).
 DEFAULT_RR_FRIC = CALIBRATED["rr_fric"]
@@ -95,7 +96,7 @@ def collapse_summary(result):
     (:func:`granular.scenes.collapse.format_table`)."""
     lines = [
         f"granular collapse: case {result['case']}, {result['dim']}D, "
-        f"{result['particles']} {_grain_word(result)} (porosity {result['porosity']:.3f}), L = "
+        f"{result['particles']} {grain_word(result)} (porosity {result['porosity']:.3f}), L = "
         f"{1e3 * result['L']:.0f} mm, H = {1e3 * result['H']:.0f} mm"
         + (f", S = {1e3 * result['S']:.0f} mm" if result.get("S") else ""),
         f"  {result['model']}, local damping {result['local_damping']}",
@@ -104,11 +105,6 @@ def collapse_summary(result):
         f"energy residual {result['energy_residual']:.2e}",
         format_table(result)]
     return "\n".join(lines)
-
-
-def _grain_word(result):
-    grains = result.get("grains", "balls")
-    return "balls" if grains == "balls" else f"{grains} clumps"
 
 
 def json_record(result):

@@ -9,6 +9,7 @@ import math
 
 import numpy as np
 
+from ..scenes.collapse import grain_word
 from .balls import plot_balls
 
 
@@ -64,7 +65,8 @@ def collapse_figure(sim, result, path=None):
     ax.set_xlim(0, max(1.5, 1.1 * front) if front > 0.8 else 1.0)
     ax.set_ylim(0, max(H, result["height_m"]) * 1.15)
     ax.legend(loc="upper right", fontsize=8)
-    ax.set_title(f"case {result['case']} ({result['dim']}D, {result['particles']} balls): "
+    ax.set_title(f"case {result['case']} ({result['dim']}D, {result['particles']} "
+                 f"{grain_word(result)}): "
                  f"height {result['height_mm']:.0f} mm, length {result['length_mm']:.0f} mm")
     hist = np.array(result.get("energy_history") or [[0.0] * 10])
     if len(hist) > 1:
