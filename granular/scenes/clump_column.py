@@ -18,14 +18,14 @@ import numpy as np
 
 from .. import walls
 from .._vec import ball_volume
-from ..clumps import _principal, add_clumps, rotation_of
+from ..clumps import _orientations, _principal, add_clumps, rotation_of
 from ..contact.linear import LinearModel
 from ..cycle import Simulation
 from ..errors import InputError
 from ..scene import Scene
 
-#: How much taller than the inscribed packing's solid needs the settling column is made:
-#: the settled clumps must still reach H everywhere.
+#: The settling column's height over the height the inscribed clumps' solid needs: the
+#: settled clumps must still reach H everywhere.
 HEADROOM = 1.2
 
 
@@ -46,7 +46,7 @@ def pack_clump_column(dim, L, H, template, pack_balls, stiffness, density, seed=
     inscribed = template.volume / float(ball_volume(template.reach, dim))
     tall = HEADROOM * H / inscribed
     ball_pos, ball_radius = pack_balls(tall)
-    turns = random_turns(np.random.default_rng(seed), len(ball_radius), dim)
+    turns = _orientations(None, len(ball_radius), dim, seed)      # seeded, uniform
     scale = ball_radius / template.reach
     extent = (L, tall) if dim == 2 else (L, width, tall)
     pos, turns = _settle(template, ball_pos, turns, scale, density, extent, stiffness,
@@ -66,25 +66,11 @@ def pack_clump_column(dim, L, H, template, pack_balls, stiffness, density, seed=
     return pos, turns, scale, porosity
 
 
-def random_turns(rng, n, dim):
-    """``n`` uniformly random rotation matrices (n, dim, dim): angles uniform in 2D, unit
-    quaternions of four normal deviates in 3D."""
-    if dim == 2:
-        a = rng.uniform(0.0, 2.0 * math.pi, n)
-        return np.stack([np.stack([np.cos(a), -np.sin(a)], -1),
-                         np.stack([np.sin(a), np.cos(a)], -1)], -2)
-    q = rng.normal(size=(n, 4))
-    return rotation_of(q / np.linalg.norm(q, axis=1, keepdims=True))
-
-
 def template_turns(clumps, template, added):
     """The turns of the template (n, dim, dim) that place ``clumps`` (``sim.clumps``, all
     copies of ``template``, added with turns ``added``) as they are now."""
     if clumps.dim == 2:
-        a = clumps.orientation
-        now = np.stack([np.stack([np.cos(a), -np.sin(a)], -1),
-                        np.stack([np.sin(a), np.cos(a)], -1)], -2)
-        return now @ added
+        return _orientations(clumps.orientation, len(clumps), 2, 0) @ added
     axes = _principal(template.inertia, 3)[1]
     return rotation_of(clumps.orientation) @ axes.T
 
