@@ -13,13 +13,14 @@ element method* (the source study; its equation numbers are cited throughout).
 >>> abs(sim.energy()["residual_relative"]) < 1e-2
 True
 """
-from . import walls
+from . import io, walls
 from .clumps import ClumpTemplate
 from .contact.bond import ParallelBond
 from .contact.hertz import HertzModel
 from .contact.linear import LinearModel
 from .cycle import Simulation
 from .errors import DomainError, GranularError, InputError, StabilityError
+from .restart import RestartError, load
 from .scene import Balls, Scene
 from .sleep import Deactivation
 from .timestep import contact_duration, critical_timestep, restitution
@@ -31,4 +32,5 @@ __all__ = ["Scene", "Balls", "ClumpTemplate", "Simulation", "LinearModel", "Hert
            "ParallelBond",
            "Wall", "walls", "Deactivation",
            "critical_timestep", "contact_duration", "restitution",
-           "GranularError", "InputError", "StabilityError", "DomainError", "__version__"]
+           "load", "GranularError", "InputError", "StabilityError", "DomainError",
+           "RestartError", "__version__"]

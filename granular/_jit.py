@@ -68,5 +68,32 @@ inline_any_law = functools.partial(numba.njit, cache=False, error_model="numpy",
                                    forceinline=True)
 prange = numba.prange
 
+#: id(kernel) -> (factory, args, kwargs, index): how each kernel a :func:`kernel_factory`
+#: made can be made again (a restart file, :mod:`granular.restart`, names kernels by it).
+RECIPES = {}
+
+
+def kernel_factory(factory):
+    """A factory of compiled kernels (one, or a tuple of them) for a dimension and feature
+    set: each set is compiled once (cached), and every kernel made is recorded in
+    :data:`RECIPES`, so that state holding it can be saved without its machine code."""
+    cached = functools.lru_cache(maxsize=None)(factory)
+
+    @functools.wraps(factory)
+    def make(*args, **kwargs):
+        made = cached(*args, **kwargs)
+        many = isinstance(made, tuple)
+        for index, kernel in enumerate(made if many else (made,)):
+            RECIPES.setdefault(id(kernel), (make, args, kwargs, index if many else None))
+        return made
+    return make
+
+
+def remake(factory, args, kwargs, index):
+    """The kernel of a :data:`RECIPES` entry, made (or fetched) again."""
+    made = factory(*args, **kwargs)
+    return made if index is None else made[index]
+
+
 __all__ = ["njit", "pjit", "pjit_uncached", "inline", "inline_any_law", "prange",
-           "CACHE_DIR"]
+           "kernel_factory", "remake", "RECIPES", "CACHE_DIR"]

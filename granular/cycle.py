@@ -217,6 +217,13 @@ class Simulation:
         """Schedule ``action(sim)`` at simulated ``time`` [s] (a scene event)."""
         self.events.at(time, action)
 
+    def save(self, path, drop_user_events=False):
+        """Write the whole state to the restart file ``path`` (one file, written
+        atomically); :func:`granular.load` reads it back and the run continues bitwise.
+        See :mod:`granular.restart` (what is saved, user events, versions)."""
+        from .restart import save
+        return save(self, path, drop_user_events=drop_user_events)
+
     def remove_wall(self, index):
         """Take wall ``index`` out of the scene now (e.g. pull a baffle out instantly).
 
@@ -272,21 +279,10 @@ class Simulation:
         return current_timestep(self.balls, self.model, self.ball_contacts.view(self.balls),
                                 self.dim, self.clumps)
 
-    @property
-    def local_damping(self):
-        return self.motion.local_damping
-
-    @property
-    def max_step(self):
-        return self.motion.max_step
-
-    @property
-    def skin(self):
-        return self.neighbours.skin
-
-    @property
-    def rebuilds(self):
-        return self.neighbours.rebuilds
+    local_damping = property(lambda self: self.motion.local_damping)
+    max_step = property(lambda self: self.motion.max_step)
+    skin = property(lambda self: self.neighbours.skin)
+    rebuilds = property(lambda self: self.neighbours.rebuilds)
 
     def __repr__(self):
         return (f"Simulation(dim={self.dim}, balls={len(self.balls)}, t={self.time:.6g} s, "

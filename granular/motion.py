@@ -14,13 +14,12 @@ gyroscopic terms and reduce to I dw/dt = M in both dimensions.
 
 Local damping (PFC): each force component gets ``-alpha |F_k| sign(v_k)``.
 """
-import functools
 import math
 
 import numpy as np
 
 from . import _vec as V
-from ._jit import inline, pjit, prange
+from ._jit import inline, kernel_factory, pjit, prange
 from .errors import StabilityError
 
 
@@ -67,7 +66,7 @@ def _kick_one(balls, i, alpha, dt_kick, dt_full, dim, rotation):
     return v_new, loss, 0.0, (V.norm(v_new) + a) * dt_full / radius[i]
 
 
-@functools.lru_cache(maxsize=None)
+@kernel_factory
 def motion_kernels(dim, rotation):
     """Compiled ``(gather, kick, kick_and_drift)`` kernels for one dimension.
 

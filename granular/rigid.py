@@ -18,11 +18,10 @@ to round-off (the rotations are orthogonal) and the kinetic energy of a free bod
 and q turns about z by L_z dt / I_z. The pebbles then follow the body:
 x_p = x + q b_p, v_p = v + w x (q b_p), w_p = w, with w = q I^-1 q^T L.
 """
-import functools
 import math
 
 from . import _vec as V
-from ._jit import inline, pjit, prange
+from ._jit import inline, kernel_factory, pjit, prange
 from .motion import _damped
 
 
@@ -151,7 +150,7 @@ def _follow(clumps, c, balls, x, v, w, q, dim, rotation):
     return moved2
 
 
-@functools.lru_cache(maxsize=None)
+@kernel_factory
 def clump_kernels(dim, rotation):
     """Compiled ``(kick_and_drift, gather_and_kick)`` of the clumps, for one dimension.
 

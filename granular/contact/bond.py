@@ -26,13 +26,12 @@ only the ordinary contact law. The energy stored in the bond's springs,
 F_n^2 / 2 kn A + |F_s|^2 / 2 ks A + |M_b|^2 / 2 kn I + M_t^2 / 2 ks J, is booked as strain
 while the bond holds and as ``bond_loss`` when it breaks.
 """
-import functools
 import math
 
 import numpy as np
 
 from .. import _vec as V
-from .._jit import inline, njit, pjit, prange
+from .._jit import inline, kernel_factory, njit, pjit, prange
 from ..errors import InputError
 from .sequence import relative_velocity
 from .tangential import in_plane, twist_of, twisted
@@ -112,7 +111,7 @@ def bond_energy(fn, fs, mb, mt, kn, ks, section_of, dim):
     return e
 
 
-@functools.lru_cache(maxsize=None)
+@kernel_factory
 def bond_kernels(dim, rotation):
     """Compiled ``(update, add_to_balls)`` for one dimension (see the module docstring)."""
 

@@ -13,11 +13,10 @@ Kernels take records (named tuples of arrays, see :mod:`granular.contact.state`)
 the law's record and dt. Records are unpacked into locals before a parallel loop (numba 0.68
 loses writes made through a tuple's field inside ``prange``).
 """
-import functools
 import math
 
 from .. import _vec as V
-from .._jit import inline, pjit, pjit_uncached, prange
+from .._jit import inline, kernel_factory, pjit, pjit_uncached, prange
 from ..geometry import closest_on_facet, facet_normal
 from ..sleep import ASLEEP
 from .sequence import resolve
@@ -47,7 +46,7 @@ def _across_seam(c, rows, contacts, facet_wall, normal, tolerance, dim):
     return c
 
 
-@functools.lru_cache(maxsize=None)
+@kernel_factory
 def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=True,
                      cache=True, sleeping=False):
     """Compiled ball-ball force kernel for one dimension and feature set.
@@ -149,7 +148,7 @@ def ball_ball_kernel(dim, friction, rotation, rolling=False, width=-1, damped=Tr
     return ball_ball_forces
 
 
-@functools.lru_cache(maxsize=None)
+@kernel_factory
 def ball_facet_kernel(dim, friction, rotation, rolling=False, width=-1, damped=True,
                       cache=True):
     """Compiled ball-facet force kernel (walls are body 2, the ball body 1).

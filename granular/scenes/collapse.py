@@ -19,6 +19,7 @@ from ..contact.hertz import HertzModel
 from ..contact.linear import LinearModel
 from ..cycle import Simulation
 from ..errors import InputError
+from ..events import RemoveWall
 from ..scene import Scene
 from .clump_column import pack_clump_column
 
@@ -524,7 +525,7 @@ def _withdraw_baffle(sim, info, r_max, baffle_speed):
         sim.remove_wall(1)                                   # instant withdrawal
     else:
         lift_time = baffle_clear_time(info["H"], r_max, baffle_speed)
-        sim.at(lift_time, lambda s: s.remove_wall(1))
+        sim.at(lift_time, RemoveWall(1))
 
 
 def _run_to_rest(sim, info, max_time, check_every, rest_energy, progress):
