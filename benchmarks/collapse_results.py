@@ -6,6 +6,8 @@
     python benchmarks/collapse_results.py --dim 3 --scale 2 --grains clump2 --rr-fric 0
                                                                # grains of shape, no rolling resistance
     python benchmarks/collapse_results.py --table              # print the markdown tables
+    python benchmarks/collapse_results.py --movie docs/assets/collapse_case1_2d.gif
+                                                               # 2D case 1 as a movie
 
 Each run writes docs/results/case{N}_{dim}d_s{scale}[_seed{S}][_{grains}][{suffix}].json (the
 `granular collapse --json` record) and a figure beside it.
@@ -25,9 +27,14 @@ sys.path.insert(0, os.path.join(HERE, ".."))
 from granular.scenes.collapse import CALIBRATED, CASES, TABLE4, TABLE5  # noqa: E402
 
 
-def run(case, dim, scale, seed, grains, extra, suffix=""):
-    stem = os.path.join(OUT, f"case{case}_{dim}d_s{scale:g}" + (f"_seed{seed}" if seed else "")
-                        + ("" if grains == "balls" else "_" + grains.replace(":", "_")) + suffix)
+def stem_of(case, dim, scale, seed=0, grains="balls", suffix=""):
+    """The file name (without extension) of a run's JSON record and figure."""
+    return (f"case{case}_{dim}d_s{scale:g}" + (f"_seed{seed}" if seed else "")
+            + ("" if grains == "balls" else "_" + grains.replace(":", "_")) + suffix)
+
+
+def run(case, dim, scale, seed, grains, extra, suffix="", out=OUT):
+    stem = os.path.join(out, stem_of(case, dim, scale, seed, grains, suffix))
     cmd = [sys.executable, "-m", "granular.cli", "collapse", "--case", str(case), "--dim",
            str(dim), "--scale", str(scale), "--seed", str(seed), "--grains", grains,
            "--json", stem + ".json", "--plot", stem + ".png", "--quiet"] + extra
@@ -35,48 +42,120 @@ def run(case, dim, scale, seed, grains, extra, suffix=""):
     subprocess.run(cmd, check=True)
 
 
+def movie(path, case=1, dim=2, scale=1.0, every_s=0.05):
+    """The collapse of a case as a movie (granular.viz.movie.CollapseMovie), a frame every
+    ``every_s`` simulated seconds, run in the chunks of ``run_collapse`` until the time
+    of its committed record (docs/results/), so the last frame is the figure's deposit."""
+    import warnings
+    from granular import Simulation
+    from granular.scenes.collapse import column_scene, default_model
+    from granular.viz.movie import CollapseMovie
+    with open(os.path.join(OUT, stem_of(case, dim, scale) + ".json")) as f:
+        end = json.load(f)["sim_time_s"]
+    scene, info = column_scene(case, dim, scale)
+    film = CollapseMovie(path, every_s=every_s, dpi=80,
+                         title=f"case {case}, {dim}D, {info['particles']} balls")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")                  # the settled column's overlaps
+        sim = Simulation(scene, default_model(**CALIBRATED), max_initial_overlap=0.5)
+    film(sim)                                            # t = 0, baffle 1 in place
+    sim.remove_wall(1)
+    while sim.time < end - 1e-9:
+        sim.run(time=every_s)
+        film(sim)
+    film.finish(sim)
+    print(f"{len(film)} frames to {film.write()} ({os.path.getsize(path) / 1e6:.2f} MB)")
+
+
+#: Stem endings that name what the record does not (other endings repeat its model).
+SUFFIX_WORDS = {"_distribute": "distributed packing"}
+#: Groups whose figures are shown open on the page; the others fold.
+OPEN = {(2, 1.0, 0, "balls", 0.5, "Linear", None, ""),
+        (3, 1.0, 0, "balls", 0.5, "Linear", None, ""),
+        (3, 2.0, 0, "balls", 0.5, "Linear", None, "")}
+
+
+def _group(stem, r):
+    """The table a record belongs to: (dim, scale, seed, grains, rr, law, e, words), e the
+    restitution where it is not the calibrated one (else None)."""
+    rr = float(re.search(r"rr_fric=([-+.e0-9]+)", r["model"]).group(1))
+    law = r["model"].split("(")[0].replace("Model", "")
+    e = re.search(r"restitution=([-+.e0-9]+)", r["model"])
+    e = None if e is None or float(e.group(1)) == CALIBRATED["restitution"] else \
+        float(e.group(1))
+    grains = r.get("grains") or "balls"
+    words = next((w for end, w in SUFFIX_WORDS.items() if stem.endswith(end)), "")
+    return r["dim"], r["scale"], r.get("seed", 0), grains, rr, law, e, words
+
+
+def _heading(dim, scale, seed, grains, rr, law, e, words):
+    return (f"{dim}D, ball radii x{scale:g}" + (f", packing seed {seed}" if seed else "")
+            + ("" if grains == "balls" else f", grains {grains}")
+            + ("" if rr == CALIBRATED["rr_fric"] else f", rolling resistance {rr:g}")
+            + ("" if law == "Linear" else f", {law} law")
+            + ("" if e is None else f", restitution {e:g}") + (f", {words}" if words else ""))
+
+
+def _deposit_row(stem, r):
+    c = r["case"]
+    fig = (f"[figure](results/{stem}.png)" if os.path.exists(os.path.join(OUT, stem + ".png"))
+           else "-")
+    if c in TABLE4:
+        ps, pt = TABLE4[c]["sim"], TABLE4[c]["test"]
+        return (f"| {c} | {r['height_mm']:.0f} / {ps[0]} / {pt[0]} | {r['length_mm']:.0f} / "
+                f"{ps[1]} / {pt[1]} | {r['angle_deg']:.1f} / {ps[2]} / {pt[2]} | - | {fig} |")
+    t5 = TABLE5[c]
+    return (f"| {c} | {r['height_mm']:.0f} / - / - | {r['length_mm']:.0f} / - / - | "
+            f"{r['angle_deg']:.1f} / - / - | {r['baffle2_height_mm']:.0f}, "
+            f"{r['baffle2_angle_deg']:.1f} / {t5[0]}, {t5[1]} | {fig} |")
+
+
+def _run_row(r):
+    paper = CASES[r["case"]][0] if r["dim"] == 3 else "-"
+    return (f"| {r['case']} | {r['particles']} ({paper}) | {r['porosity']:.3f} | "
+            f"{r['dt_s']:.2e} | {r['steps']} | {r['sim_time_s']:.2f} | {r['wall_s']:.0f} | "
+            f"{r['end']} | {r['energy_residual']:.1e} |")
+
+
+def _figures(key, runs):
+    """The group's figures, one under the other, in a block that folds (open for OPEN)."""
+    shown = [(stem, r) for stem, r in runs if os.path.exists(os.path.join(OUT, stem + ".png"))]
+    if not shown:
+        return
+    print(f'\n???{"+" if key in OPEN else ""} example "Figures: {_heading(*key)}"\n')
+    for stem, r in shown:
+        print(f"    **Case {r['case']}**\n")
+        print(f"    ![Case {r['case']}, {_heading(*key)}: the deposit coloured by "
+              f"displacement beside the paper's, and the energy ledger]"
+              f"(results/{stem}.png)\n")
+
+
 def table():
-    rows = {}
+    """The page's tables: per group of runs, the deposits beside the paper's (with each
+    case's figure) and the runs' statistics, then the figures themselves."""
+    groups = {}
     for path in sorted(glob.glob(os.path.join(OUT, "case*.json"))):
+        stem = os.path.basename(path)[:-5]
         with open(path) as f:
             r = json.load(f)
-        rr = float(re.search(r"rr_fric=([-+.e0-9]+)", r["model"]).group(1))
-        law = r["model"].split("(")[0].replace("Model", "")
-        e = re.search(r"restitution=([-+.e0-9]+)", r["model"])
-        law += "" if e is None or float(e.group(1)) == CALIBRATED["restitution"] else \
-            f", restitution {float(e.group(1)):g}"
-        rows.setdefault((r["dim"], r["scale"], r.get("seed", 0), r.get("grains", "balls"), rr,
-                         law), []).append(r)
-    for (dim, scale, seed, grains, rr, law), runs in sorted(rows.items()):
-        runs.sort(key=lambda r: r["case"])
-        print(f"\n### {dim}D, ball radii x{scale:g}" + (f", packing seed {seed}" if seed else "")
-              + ("" if grains == "balls" else f", grains {grains}")
-              + ("" if rr == CALIBRATED["rr_fric"] else f", rolling resistance {rr:g}")
-              + ("" if law == "Linear" else f", {law} law") + "\n")
-        print("| case | balls (paper) | porosity | H mm: ours / PFC / test | L mm: ours / PFC / "
-              "test | angle °: ours / PFC / test | baffle 2 H mm, angle °: ours / PFC | dt s | "
-              "steps | sim s | wall s | end | residual |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-        for r in runs:
-            c = r["case"]
-            paper = CASES[c][0]
-            if c in TABLE4:
-                ps, pt = TABLE4[c]["sim"], TABLE4[c]["test"]
-                h = f"{r['height_mm']:.0f} / {ps[0]} / {pt[0]}"
-                ln = f"{r['length_mm']:.0f} / {ps[1]} / {pt[1]}"
-                a = f"{r['angle_deg']:.1f} / {ps[2]} / {pt[2]}"
-                b2 = "-"
-            else:
-                h = f"{r['height_mm']:.0f} / - / -"
-                ln = f"{r['length_mm']:.0f} / - / -"
-                a = f"{r['angle_deg']:.1f} / - / -"
-                t5 = TABLE5[c]
-                b2 = (f"{r['baffle2_height_mm']:.0f}, {r['baffle2_angle_deg']:.1f} / "
-                      f"{t5[0]}, {t5[1]}")
-            print(f"| {c} | {r['particles']} ({paper if dim == 3 else '-'}) | "
-                  f"{r['porosity']:.3f} | {h} | {ln} | {a} | {b2} | {r['dt_s']:.2e} | "
-                  f"{r['steps']} | {r['sim_time_s']:.2f} | {r['wall_s']:.0f} | {r['end']} | "
-                  f"{r['energy_residual']:.1e} |")
+        groups.setdefault(_group(stem, r), []).append((stem, r))
+    order = sorted(groups, key=lambda k: (k[0], k[1], k[3] != "balls",
+                                          k[4] != CALIBRATED["rr_fric"], k[5] != "Linear",
+                                          k[6] or 0.0, k[2], k[7]))
+    for key in order:
+        runs = sorted(groups[key], key=lambda sr: sr[1]["case"])
+        print(f"\n### {_heading(*key)}\n")
+        print("| case | height mm: ours / PFC / test | length mm: ours / PFC / test | "
+              "inclination °: ours / PFC / test | at baffle 2: mm, ° (ours / PFC) | figure |")
+        print("|---|---|---|---|---|---|")
+        for stem, r in runs:
+            print(_deposit_row(stem, r))
+        print("\n| case | balls (paper) | porosity | dt s | steps | model s | wall s | end | "
+              "energy residual |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for _, r in runs:
+            print(_run_row(r))
+        _figures(key, runs)
 
 
 def liggghts_table():
@@ -109,7 +188,12 @@ def main():
     p.add_argument("--grains", default="balls", help="balls, clump2 or clump2:A")
     p.add_argument("--suffix", default="", help="appended to the file names (e.g. _rr0)")
     p.add_argument("--table", action="store_true")
+    p.add_argument("--movie", default=None, help="write the collapse of --cases' first "
+                   "case (--dim, --scale) as a movie (.gif or .mp4)")
     args, extra = p.parse_known_args()
+    if args.movie:
+        movie(args.movie, int(args.cases.split(",")[0]), args.dim, args.scale)
+        return
     if args.table:
         table()
         liggghts_table()
