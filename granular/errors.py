@@ -1,5 +1,8 @@
 """Exceptions raised by granular: every message names what is wrong and how to fix it."""
 import math
+import operator
+
+import numpy as np
 
 
 class GranularError(Exception):
@@ -49,3 +52,68 @@ def checked_number(owner, name, value, *, low=None, low_inclusive=True, fix=""):
         rel = ">=" if low_inclusive else ">"
         raise InputError(f"{owner}: {name}={value} must be {rel} {low}. {fix}".rstrip())
     return value
+
+
+def checked_int(owner, name, value, *, low=None, high=None, fix=""):
+    """``value`` as an int, or an :class:`InputError` naming ``owner`` and ``name``.
+
+    Integers (numpy's too) and floats with an integral value are taken; 1.5, booleans,
+    strings and NaN are refused; ``low`` and ``high`` are the least and greatest values
+    allowed."""
+    number = value
+    if isinstance(value, float) and value.is_integer():
+        number = int(value)
+    try:
+        if isinstance(value, (bool, str, bytes)):
+            raise TypeError
+        number = int(operator.index(number))
+    except TypeError:
+        raise InputError(f"{owner}: {name}={value!r} is not a whole number. "
+                         f"{fix}".rstrip()) from None
+    if (low is not None and number < low) or (high is not None and number > high):
+        span = (f"between {low} and {high}" if low is not None and high is not None
+                else f">= {low}" if low is not None else f"<= {high}")
+        raise InputError(f"{owner}: {name}={number} must be {span}. {fix}".rstrip())
+    return number
+
+
+def checked_array(owner, name, value, *, shape=None, shape_text=None, dtype=float,
+                  finite=True, items="entries", fix=""):
+    """``value`` as a new numpy array of ``dtype``, or an :class:`InputError` that names
+    ``owner`` and ``name`` (never numpy's own conversion error).
+
+    Ragged nesting, strings, ``None`` and (for numbers) booleans are refused. ``shape``:
+    a tuple whose ``None`` entries take any length (checked only when given; its text in
+    the message is ``shape_text``, by default the tuple with ``n`` for ``None``).
+    ``finite``: refuse NaN and inf, naming the first offending ``items`` (indices along
+    the first axis)."""
+    fix = f" {fix}" if fix else ""
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{owner}: {name} could not be read as an array (ragged nesting "
+                         f"or mixed types?); got {_short(value)}.{fix}") from None
+    wanted = np.dtype(dtype)
+    if raw.dtype.kind not in ("b" if wanted.kind == "b" else "biuf"):
+        kind = "True/False flags" if wanted.kind == "b" else "numbers"
+        raise InputError(f"{owner}: {name} must be {kind}; got {_short(value)}"
+                         f" (dtype {raw.dtype}).{fix}")
+    if wanted.kind != "b" and raw.dtype.kind == "b":
+        raise InputError(f"{owner}: {name} must be numbers, not True/False; got "
+                         f"{_short(value)}.{fix}")
+    arr = np.array(raw, dtype=wanted)
+    if shape is not None and (arr.ndim != len(shape) or any(
+            want is not None and got != want for got, want in zip(arr.shape, shape))):
+        text = shape_text or "(" + ", ".join("n" if s is None else str(s) for s in shape) \
+            + ("," if len(shape) == 1 else "") + ")"
+        raise InputError(f"{owner}: {name} must have shape {text}; got {arr.shape}.{fix}")
+    if finite and wanted.kind == "f" and not np.all(np.isfinite(arr)):
+        rows = ~np.isfinite(arr).reshape(arr.shape[0], -1).all(axis=1) if arr.ndim else None
+        where = f" at {items} {np.flatnonzero(rows)[:5].tolist()}" if arr.ndim else ""
+        raise InputError(f"{owner}: {name} has NaN or inf{where}; give finite values.{fix}")
+    return arr
+
+
+def _short(value, limit=60):
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 3] + "..."

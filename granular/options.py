@@ -2,7 +2,7 @@
 import math
 
 from .contact.law import ContactLaw
-from .errors import InputError
+from .errors import InputError, checked_number
 from .scene import Scene
 from .sleep import Deactivation
 
@@ -18,31 +18,38 @@ def check_options(scene, model, on_exit, local_damping, safety, max_overlap, max
         raise InputError("Simulation: the scene has no balls; add some with scene.add_balls().")
     if on_exit not in ("error", "remove"):
         raise InputError(f"Simulation: on_exit={on_exit!r} must be 'error' or 'remove'.")
-    if not 0.0 <= float(local_damping) < 1.0:
+    local_damping = checked_number("Simulation", "local_damping", local_damping, low=0.0,
+                                   fix="Use a value in [0, 1) (0: off).")
+    if local_damping >= 1.0:
         raise InputError(f"Simulation: local_damping={local_damping} must be in [0, 1).")
-    if not 0.0 < float(safety) <= 1.0:
+    safety = checked_number("Simulation", "safety", safety, low=0.0, low_inclusive=False,
+                            fix="Use a fraction in (0, 1] of the critical timestep.")
+    if safety > 1.0:
         raise InputError(f"Simulation: safety={safety} must be in (0, 1].")
-    for name, value, low in (("max_overlap", max_overlap, 0.0), ("max_step", max_step, 0.0),
-                             ("max_initial_overlap", max_initial_overlap, None)):
-        value = float(value)
-        if not (math.isfinite(value) and (value > low if low is not None else value >= 0)):
-            raise InputError(f"Simulation: {name}={value} must be a finite fraction of the "
-                             f"radius, {'> 0' if low is not None else '>= 0'}.")
+    for name, value in (("max_overlap", max_overlap), ("max_step", max_step)):
+        checked_number("Simulation", name, value, low=0.0, low_inclusive=False,
+                       fix="It is a finite fraction of the radius, > 0.")
+    checked_number("Simulation", "max_initial_overlap", max_initial_overlap, low=0.0,
+                   fix="It is a finite fraction of the radius, >= 0.")
 
 
 def skin_for(skin, balls):
-    skin = 0.1 * float(balls.radius.min()) if skin is None else float(skin)
-    if not (skin > 0.0 and math.isfinite(skin)):
-        raise InputError(f"Simulation: skin={skin} must be a positive length [m].")
-    return skin
+    if skin is None:
+        return 0.1 * float(balls.radius.min())
+    return checked_number("Simulation", "skin", skin, low=0.0, low_inclusive=False,
+                          fix="Give a positive length [m] (default: 0.1 of the least radius).")
 
 
 def timestep_for(dt, safety, dt_critical, force_dt):
+    if not (math.isfinite(dt_critical) and dt_critical > 0.0):
+        raise InputError(f"Simulation: the critical timestep estimate is {dt_critical} s, "
+                         "not a positive finite time: the balls' masses and the contact "
+                         "stiffnesses are out of floating-point range. Use SI units and "
+                         "physical sizes, densities and stiffnesses.")
     if dt is None:
-        return safety * dt_critical
-    dt = float(dt)
-    if not (dt > 0.0 and math.isfinite(dt)):
-        raise InputError(f"Simulation: dt={dt} must be a positive time [s].")
+        return float(safety) * dt_critical
+    dt = checked_number("Simulation", "dt", dt, low=0.0, low_inclusive=False,
+                        fix="Give a positive time [s], or dt=None (automatic).")
     if dt > dt_critical and not force_dt:
         raise InputError(
             f"Simulation: dt={dt:.3g} s is above the critical timestep "

@@ -9,7 +9,7 @@ from collections import namedtuple
 import numpy as np
 
 from . import _vec, clumps
-from .errors import InputError
+from .errors import InputError, checked_array, checked_int, checked_number
 from .walls import Wall
 
 
@@ -110,15 +110,12 @@ class Balls:
 
 
 def _per_ball(name, value, n, *, positive=True):
-    arr = np.asarray(value, dtype=float)
+    arr = checked_array("add_balls", name, value, items="balls")
     if arr.ndim == 0:
         arr = np.full(n, float(arr))
     if arr.shape != (n,):
         raise InputError(f"add_balls: {name} must be a number or an array of shape ({n},) "
                          f"(one per ball); got shape {arr.shape}.")
-    if not np.all(np.isfinite(arr)):
-        bad = np.flatnonzero(~np.isfinite(arr))[:5].tolist()
-        raise InputError(f"add_balls: {name} has NaN or inf at balls {bad}; give finite values.")
     if positive and np.any(arr <= 0):
         bad = np.flatnonzero(arr <= 0)[:5].tolist()
         raise InputError(f"add_balls: {name} must be > 0; balls {bad} have "
@@ -132,17 +129,54 @@ _UNITS = {"radius": "m", "density": "kg/m^3"}
 def _vectors(name, value, n, width, shape_text):
     if value is None:
         return np.zeros((n, width))
-    arr = np.asarray(value, dtype=float)
+    arr = checked_array("add_balls", name, value, items="balls")
     if arr.shape == (width,) and n != width:
         arr = np.broadcast_to(arr, (n, width))
     if width == 1 and arr.shape == (n,):
         arr = arr.reshape(n, 1)
     if arr.shape != (n, width):
         raise InputError(f"add_balls: {name} must have shape {shape_text}; got {arr.shape}.")
-    if not np.all(np.isfinite(arr)):
-        bad = np.flatnonzero(~np.all(np.isfinite(arr), axis=1))[:5].tolist()
-        raise InputError(f"add_balls: {name} has NaN or inf at balls {bad}; give finite values.")
     return np.array(arr, dtype=float)
+
+
+def _check_mass(radius, density, dim, owner="add_balls"):
+    """Refuse balls whose mass or moment of inertia is 0 or inf in floating point (the
+    automatic timestep sqrt(m / k) would be 0 or inf)."""
+    with np.errstate(over="ignore", under="ignore"):
+        mass = density * _vec.ball_volume(radius, dim)
+        inertia = _vec.inertia_factor(dim) * mass * radius**2
+    bad = np.flatnonzero(~((mass > 0) & np.isfinite(mass) & (inertia > 0) & np.isfinite(inertia)))
+    if bad.size:
+        b = bad[:5]
+        raise InputError(f"{owner}: balls {b.tolist()} (radius {radius[b].tolist()} m, "
+                         f"density {density[b].tolist()} kg/m^3) have a mass or moment of "
+                         "inertia that is 0 or inf in floating point; use SI units (metres, "
+                         "kg/m^3) and radii and densities of physical size.")
+
+
+def _flags(name, value, n):
+    flags = checked_array("add_balls", name, value, dtype=bool, finite=False)
+    if flags.ndim == 0:
+        flags = np.full(n, bool(flags))
+    if flags.shape != (n,):
+        raise InputError(f"add_balls: {name} must be True/False or an array of shape ({n},) "
+                         f"(one flag per ball); got shape {flags.shape}.")
+    return flags
+
+
+def _checked_domain(domain, dim):
+    """``(lo, hi)`` as two finite (dim,) arrays with hi > lo on every axis."""
+    fix = f"Give domain=(lo, hi), each of {dim} finite coordinates [m], with hi > lo."
+    try:
+        lo, hi = domain
+    except (TypeError, ValueError):
+        raise InputError(f"Scene: domain={domain!r} is not a pair (lo, hi). {fix}") from None
+    lo = checked_array("Scene", "domain lo", lo, shape=(dim,), fix=fix)
+    hi = checked_array("Scene", "domain hi", hi, shape=(dim,), fix=fix)
+    if np.any(hi <= lo):
+        raise InputError(f"Scene: domain hi={hi.tolist()} is not above lo={lo.tolist()} on "
+                         f"every axis. {fix}")
+    return lo, hi
 
 
 class Scene:
@@ -171,16 +205,14 @@ class Scene:
     """
 
     def __init__(self, dim, gravity=None, domain=None, rotation=True):
-        if dim not in (2, 3):
-            raise InputError(f"Scene: dim={dim!r} must be 2 (discs) or 3 (spheres).")
-        self.dim = int(dim)
+        self.dim = dim = checked_int("Scene", "dim", dim, low=2, high=3,
+                                     fix="Use 2 (discs) or 3 (spheres).")
         if gravity is None:
             gravity = _vec.vertical(-9.81, dim)
-        g = np.asarray(gravity, dtype=float)
-        if g.shape != (dim,) or not np.all(np.isfinite(g)):
-            raise InputError(f"Scene: gravity must be {dim} finite numbers [m/s^2] for "
-                             f"dim={dim}; got {gravity!r}.")
-        self.gravity = g
+        self.gravity = checked_array("Scene", "gravity", gravity, shape=(dim,),
+                                     fix=f"Give {dim} finite numbers [m/s^2] for dim={dim}.")
+        if not isinstance(rotation, (bool, np.bool_)):
+            raise InputError(f"Scene: rotation={rotation!r} must be True or False.")
         self.rotation = bool(rotation)
         self.balls = Balls(self.dim)
         #: The clumps (:class:`~granular.clumps.ClumpSet`); their pebbles are in ``balls``.
@@ -190,11 +222,7 @@ class Scene:
         self.walls = []
         self._domain = None
         if domain is not None:
-            lo, hi = (np.asarray(a, dtype=float) for a in domain)
-            if lo.shape != (dim,) or hi.shape != (dim,) or np.any(hi <= lo):
-                raise InputError(f"Scene: domain must be (lo, hi) with {dim} coordinates "
-                                 f"each and hi > lo; got {domain!r}.")
-            self._domain = (lo, hi)
+            self._domain = _checked_domain(domain, dim)
 
     def add_balls(self, pos, radius, density=2650.0, vel=None, omega=None, fixed=False):
         """Add balls; returns their indices.
@@ -210,7 +238,7 @@ class Scene:
             Hold these balls' velocity and spin (they still move with it).
         """
         dim = self.dim
-        pos = np.asarray(pos, dtype=float)
+        pos = checked_array("add_balls", "pos", pos, items="balls")
         if pos.ndim == 1 and pos.shape == (dim,):
             pos = pos.reshape(1, dim)
         if pos.ndim != 2 or pos.shape[1] != dim:
@@ -219,19 +247,13 @@ class Scene:
         n = pos.shape[0]
         if n == 0:
             raise InputError("add_balls: pos is empty; give at least one ball.")
-        pos = _vectors("pos", pos, n, dim, f"(n, {dim})")
         radius = _per_ball("radius", radius, n)
         density = _per_ball("density", density, n)
+        _check_mass(radius, density, dim)
         vel = _vectors("vel", vel, n, dim, f"(n, {dim}) [m/s]")
         w = _vec.angular_dim(dim)
         omega = _vectors("omega", omega, n, w, "(n,) in 2D" if dim == 2 else "(n, 3) in 3D")
-        fixed = np.asarray(fixed)
-        if fixed.ndim == 0:
-            fixed = np.full(n, bool(fixed))
-        if fixed.shape != (n,):
-            raise InputError(f"add_balls: fixed must be True/False or an array of shape ({n},) "
-                             f"(one flag per ball); got shape {fixed.shape}.")
-        fixed = fixed.astype(bool)
+        fixed = _flags("fixed", fixed, n)
         first = len(self.balls)
         self.balls.append(pos, vel, omega, radius, density, fixed)
         return np.arange(first, first + n)
@@ -249,6 +271,17 @@ class Scene:
             Velocity of the centroid.
         omega : float (2D) or (3,) array (3D) [rad/s], optional
         """
+        owner = "add_clump"
+        pebble_pos = checked_array(owner, "pebble_pos", pebble_pos, shape=(None, self.dim),
+                                   shape_text=f"(k, {self.dim})", items="pebbles")
+        pebble_radius = checked_array(owner, "pebble_radius", pebble_radius, items="pebbles")
+        density = checked_number(owner, "density", density, low=0.0, low_inclusive=False,
+                                 fix="Give a density > 0 [kg/m^3].")
+        if pebble_radius.shape in ((), (len(pebble_pos),)) and np.all(pebble_radius > 0):
+            _check_mass(np.broadcast_to(pebble_radius, (len(pebble_pos),)),
+                        np.full(len(pebble_pos), density), self.dim, owner)
+        vel, omega = (None if v is None else checked_array(owner, name, v)
+                      for name, v in (("vel", vel), ("omega", omega)))
         return clumps.add_clump(self, pebble_pos, pebble_radius, density, vel, omega)
 
     def add_clumps(self, template, pos, orientation=None, density=2650.0, vel=None,
@@ -259,6 +292,14 @@ class Scene:
         quaternions (w, x, y, z) or rotation matrices, template -> scene; None: uniformly
         random, from ``seed``. ``vel``, ``omega``: one for all or one per clump.
         """
+        owner = "add_clumps"
+        pos = checked_array(owner, "pos", pos, items="clumps")
+        orientation, vel, omega = (
+            None if v is None else checked_array(owner, name, v, items="clumps")
+            for name, v in (("orientation", orientation), ("vel", vel), ("omega", omega)))
+        density = checked_number(owner, "density", density, low=0.0, low_inclusive=False,
+                                 fix="Give a density > 0 [kg/m^3].")
+        seed = checked_int(owner, "seed", seed, low=0)
         return clumps.add_clumps(self, template, pos, orientation, density, vel, omega, seed)
 
     def add_cluster(self, pos, radius, density, bond, gap=None, vel=None, omega=None):
@@ -272,12 +313,13 @@ class Scene:
         if not isinstance(bond, ParallelBond):
             raise InputError(f"add_cluster: bond must be a gr.ParallelBond(kn=..., ks=..., "
                              f"tensile=..., cohesion=...); got {type(bond).__name__}.")
+        if gap is not None:
+            gap = checked_number("add_cluster", "gap", gap, low=0.0,
+                                 fix="Give a distance [m], surface to surface.")
         ids = self.add_balls(pos, radius, density, vel=vel, omega=omega)
         r = self.balls.radius[ids]
         gap = 0.05 * float(r.min()) if gap is None else gap
-        if not (isinstance(gap, (int, float)) and np.isfinite(gap) and gap >= 0):
-            raise InputError(f"add_cluster: gap={gap!r} must be a finite distance >= 0 [m].")
-        row_start, other, _, _ = ball_pairs(self.balls.pos[ids], r, float(gap))
+        row_start, other, _, _ = ball_pairs(self.balls.pos[ids], r, gap)
         i, j = owners_of(row_start), other.astype(np.int64)
         rows = np.tile(bond.row(), (len(i), 1))
         rows[:, 5] = bond.radius_factor * np.minimum(r[i], r[j])      # the cement's radius

@@ -12,7 +12,7 @@ collective modes of a packing.
 """
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, checked_number
 
 
 def critical_timestep(balls, model, dim, has_walls, rotation=True, coordination=None,
@@ -44,7 +44,8 @@ def critical_timestep(balls, model, dim, has_walls, rotation=True, coordination=
     partner = -np.ones_like(r) if has_walls else r
     kn, ks = model.stiffness(r, partner, dim)
     bonded, bonded_rot = _bond_springs(bonds, len(balls), dim)
-    dt = np.sqrt(mass / (z * (kn + (ks if model.friction else 0.0)) + bonded[free])).min()
+    with np.errstate(over="ignore"):       # out of range: 0 or inf, refused by the caller
+        dt = np.sqrt(mass / (z * (kn + (ks if model.friction else 0.0)) + bonded[free])).min()
     turning = (z * ks * r**2 if model.friction else 0.0) + bonded_rot[free]
     if rotation and np.any(turning > 0):
         with np.errstate(divide="ignore"):
@@ -71,7 +72,12 @@ def _bond_springs(bonds, n, dim):
 def current_timestep(balls, model, contacts, dim, clumps=None):
     """Critical timestep [s] from the ball-ball contacts present now (a
     :class:`~granular.contact.state.ContactView`): sqrt(m / sum(kn + ks)) per body (a
-    ball, or a clump with the springs of all its pebbles). inf when nothing touches."""
+    ball, or a clump with the springs of all its pebbles).
+
+    inf when nothing touches (no balls left, or none in contact): no contact then limits
+    the step, and the a-priori estimate (:func:`critical_timestep`) is the one to use."""
+    if len(balls) == 0 or contacts is None or not np.any(contacts.touching):
+        return np.inf
     i, j = contacts.pairs.T
     kn, ks = model.tangent_stiffness(balls.radius[i], balls.radius[j], dim,
                                      np.maximum(contacts.overlap, 0.0))
@@ -84,8 +90,6 @@ def current_timestep(balls, model, contacts, dim, clumps=None):
     k = (kn + (ks if model.friction else 0.0)) * contacts.touching
     np.add.at(k_sum, body[i], k)
     np.add.at(k_sum, body[j], k)
-    if len(mass) == 0:
-        return np.inf
     with np.errstate(divide="ignore"):
         return float(np.sqrt(mass / k_sum).min())
 
@@ -105,6 +109,11 @@ def contact_duration(model, r1, r2=None, m1=None, m2=None, *, dim):
     if m1 is None:
         raise InputError("contact_duration: give the mass m1 [kg] (and m2 for a ball pair; "
                          "none for a ball on a wall).")
+    r1, m1 = (checked_number("contact_duration", name, value, low=0.0, low_inclusive=False)
+              for name, value in (("r1", r1), ("m1", m1)))
+    r2, m2 = (None if value is None else checked_number(
+        "contact_duration", name, value, low=0.0, low_inclusive=False)
+        for name, value in (("r2", r2), ("m2", m2)))
     kn = model.normal_stiffness(r1, r2, dim=dim)
     m_eff = m1 if m2 is None else m1 * m2 / (m1 + m2)
     return float(np.pi * np.sqrt(m_eff / kn))
@@ -112,7 +121,11 @@ def contact_duration(model, r1, r2=None, m1=None, m2=None, *, dim):
 
 def restitution(damping_ratio):
     """Coefficient of restitution of a linear spring-dashpot contact (dp_mode 0)."""
-    z = float(damping_ratio)
+    z = checked_number("restitution", "damping_ratio", damping_ratio, low=0.0,
+                       fix="Give a damping ratio in [0, 1).")
+    if z >= 1.0:
+        raise InputError(f"restitution: damping_ratio={z} must be < 1 (no rebound at or "
+                         "above critical damping).")
     return float(np.exp(-z * np.pi / np.sqrt(1.0 - z * z)))
 
 

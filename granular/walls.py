@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, checked_array, checked_int, checked_number
 
 
 class Wall:
@@ -34,15 +34,14 @@ class Wall:
     """
 
     def __init__(self, facets, velocity=None, remove_at=None, name=None):
-        facets = np.array(facets, dtype=float)
+        owner = f"Wall {name or ''}".rstrip()
+        facets = checked_array(owner, "facets", facets, items="facets")
         if facets.ndim != 3 or facets.shape[1] != facets.shape[2] or facets.shape[1] not in (2, 3):
             raise InputError(
                 f"Wall {name or ''}: facets must have shape (k, 2, 2) for 2D segments or "
                 f"(k, 3, 3) for 3D triangles; got {facets.shape}.")
         if facets.shape[0] == 0:
             raise InputError(f"Wall {name or ''}: a wall needs at least one facet.")
-        if not np.all(np.isfinite(facets)):
-            raise InputError(f"Wall {name or ''}: facet vertices contain NaN or inf.")
         facets.flags.writeable = False
         setattr_ = super().__setattr__
         setattr_("dim", facets.shape[1])
@@ -59,10 +58,8 @@ class Wall:
             v.flags.writeable = False
             setattr_("_velocity", v)
         if remove_at is not None:
-            remove_at = float(remove_at)
-            if not np.isfinite(remove_at) or remove_at < 0:
-                raise InputError(f"Wall {name or ''}: remove_at={remove_at} must be a "
-                                 "finite time >= 0 [s].")
+            remove_at = checked_number(owner, "remove_at", remove_at, low=0.0,
+                                       fix="Give a finite time >= 0 [s].")
         setattr_("remove_at", remove_at)
 
     def __setattr__(self, name, value):
@@ -85,11 +82,8 @@ class Wall:
         return self._checked_velocity(self.velocity_function(t))
 
     def _checked_velocity(self, v):
-        v = np.asarray(v, dtype=float)
-        if v.shape != (self.dim,) or not np.all(np.isfinite(v)):
-            raise InputError(f"Wall {self.name or ''}: velocity must be {self.dim} finite "
-                             f"numbers [m/s]; got {v!r}.")
-        return v
+        return checked_array(f"Wall {self.name or ''}".rstrip(), "velocity", v,
+                             shape=(self.dim,), fix=f"Give {self.dim} finite numbers [m/s].")
 
     def _check_degenerate(self):
         f = self.facets
@@ -126,8 +120,8 @@ def box(lo, hi, open_top=True, name="box"):
     2D: floor, left and right sides (and a lid unless ``open_top``). 3D: the same as
     rectangles of two triangles each, plus front and back. The last axis is vertical.
     """
-    lo = np.asarray(lo, dtype=float)
-    hi = np.asarray(hi, dtype=float)
+    lo = checked_array("box", "lo", lo)
+    hi = checked_array("box", "hi", hi)
     if lo.shape != hi.shape or lo.shape not in ((2,), (3,)):
         raise InputError(f"box: lo and hi must both have 2 (2D) or 3 (3D) coordinates; "
                          f"got {lo.shape} and {hi.shape}.")
@@ -159,8 +153,9 @@ def baffle(x, lo, hi, velocity=None, remove_at=None, name="baffle"):
     ``(y0, z0)``/``(y1, z1)`` in 3D. Use ``remove_at`` for an instant withdrawal, or
     ``velocity`` (e.g. ``lift(speed)``) to pull it out.
     """
-    lo = np.atleast_1d(np.asarray(lo, dtype=float))
-    hi = np.atleast_1d(np.asarray(hi, dtype=float))
+    x = checked_number("baffle", "x", x, fix="Give the baffle's position [m].")
+    lo = np.atleast_1d(checked_array("baffle", "lo", lo))
+    hi = np.atleast_1d(checked_array("baffle", "hi", hi))
     if lo.shape != hi.shape or lo.size not in (1, 2) or np.any(hi <= lo):
         raise InputError("baffle: lo/hi are the extents of the other axes, (z,) in 2D or "
                          f"(y, z) in 3D, with hi > lo; got lo={lo}, hi={hi}.")
@@ -178,10 +173,11 @@ class lift:
     [s] (a class, so that a scene using it can be pickled)."""
 
     def __init__(self, speed, dim, start=0.0):
+        dim = checked_int("lift", "dim", dim, low=2, high=3, fix="Use 2 or 3.")
         self.up = np.zeros(dim)
-        self.up[-1] = float(speed)
+        self.up[-1] = checked_number("lift", "speed", speed, fix="Give a speed [m/s].")
         self.rest = np.zeros(dim)
-        self.start = float(start)
+        self.start = checked_number("lift", "start", start, fix="Give a time [s].")
 
     def __call__(self, t):
         return self.up if t >= self.start else self.rest

@@ -123,6 +123,11 @@ class LinearModel(ContactLaw):
             raise InputError(f"LinearModel: dp_mode={self.dp_mode!r} must be 0, 1, 2 or 3 "
                              "(PFC's dashpot modes).")
         checked["dp_mode"] = int(self.dp_mode)
+        if checked["ks"] == 0.0 and checked["fric"] > 0.0:
+            raise InputError(f"LinearModel: ks=0 with fric={checked['fric']} > 0: a shear "
+                             "spring of no stiffness carries no shear force, and its energy "
+                             "Fs^2 / (2 ks) is undefined. Give ks > 0 [N/m], or fric=0 for a "
+                             "frictionless model.")
         if checked["rr_fric"] > 0.0 and checked["fric"] == 0.0:
             raise InputError("LinearModel: rr_fric > 0 needs fric > 0 (rolling resistance "
                              "uses the shear stiffness of a frictional contact).")
