@@ -1,38 +1,45 @@
 """Running many cycles: step counts, callbacks, a progress bar, threads and Ctrl-C."""
 import contextlib
 import math
-import numbers
 import signal
 import threading
 
 import numba
-import numpy as np
 
-from .errors import InputError
+from .errors import InputError, checked_int, checked_number
 
 
 def steps_for(sim, steps, time):
-    """The number of cycles asked for by ``steps`` or ``time`` [s] (exactly one given)."""
+    """The number of cycles asked for by ``steps`` or ``time`` [s] (exactly one given).
+
+    ``time`` counts from where the last ``run(time=...)`` was asked to end, when the clock
+    stands within that step: ``run(time=T)`` k times runs the cycles of one
+    ``run(time=k*T)``, not k roundings up.
+    """
     if (steps is None) == (time is None):
         raise InputError("run: give exactly one of steps= or time= [s].")
-    if time is not None:
-        time = float(time)
-        if not (time >= 0 and math.isfinite(time)):
-            raise InputError(f"run: time={time} must be a finite duration >= 0 [s].")
-        steps = int(math.ceil(time / sim.dt - 1e-9))
-    if isinstance(steps, (bool, np.bool_)) or not (
-            isinstance(steps, numbers.Integral)
-            or (isinstance(steps, numbers.Real) and float(steps).is_integer())):
-        raise InputError(f"run: steps={steps!r} must be a whole number (an integer >= 0).")
-    steps = int(steps)
-    if steps < 0:
-        raise InputError(f"run: steps={steps} must be >= 0.")
-    return steps
+    if time is None:
+        sim._asked = None
+        return checked_int("run", "steps", steps, low=0,
+                           fix="Give a whole number of cycles.")
+    time = checked_number("run", "time", time, low=0.0, fix="Give a duration in seconds.")
+    asked = getattr(sim, "_asked", None)
+    start = asked if asked is not None and 0.0 <= sim.time - asked < sim.dt else sim.time
+    sim._asked = start + time
+    return max(steps_in(sim._asked - sim.time, sim.dt), 0)
+
+
+def steps_in(duration, dt):
+    """Cycles of ``dt`` [s] that cover ``duration`` [s] (rounded up)."""
+    return int(math.ceil(duration / dt - 1e-9))
 
 
 def run_cycles(sim, steps, progress=False, callback=None, every=1):
     """Run ``steps`` cycles of ``sim`` (see ``Simulation.run``); returns the cycles run."""
-    every = max(int(every), 1)
+    every = checked_int("run", "every", every, low=1, fix="Call back every N cycles.")
+    if callback is not None and not callable(callback):
+        raise InputError(f"run: callback={callback!r} must be callable as callback(sim) "
+                         "(return True to stop).")
     bar = None
     if progress:
         from tqdm.auto import tqdm
@@ -75,10 +82,8 @@ def thread_count(threads, n_balls, parallel_min):
     than it gains there), else all of numba's; a given count is checked."""
     if threads is None:
         return 1 if n_balls < parallel_min else numba.config.NUMBA_NUM_THREADS
-    if not 1 <= int(threads) <= numba.config.NUMBA_NUM_THREADS:
-        raise InputError(f"Simulation: threads={threads} must be between 1 and "
-                         f"{numba.config.NUMBA_NUM_THREADS} (numba's thread count).")
-    return int(threads)
+    return checked_int("Simulation", "threads", threads, low=1,
+                       high=numba.config.NUMBA_NUM_THREADS, fix="(numba's thread count)")
 
 
 class _DeferredInterrupt:

@@ -22,6 +22,7 @@ from ..clumps import _orientations, _principal, add_clumps, rotation_of
 from ..contact.linear import LinearModel
 from ..cycle import Simulation
 from ..errors import InputError
+from ..running import steps_in
 from ..scene import Scene
 
 #: The settling column's height over the height the inscribed clumps' solid needs: the
@@ -98,5 +99,5 @@ def _settle(template, pos, turns, scale, density, extent, stiffness, progress, t
     sim.run(time=fall, progress=progress)
     while sim.time < 3.0 * fall and \
             np.sqrt(np.mean(sim.clumps.vel ** 2) * dim) > v_rest:
-        sim.run(time=0.05 * fall)
+        sim.run(steps=steps_in(0.05 * fall, sim.dt))
     return sim.clumps.pos.copy(), template_turns(sim.clumps, template, turns)

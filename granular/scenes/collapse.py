@@ -20,6 +20,8 @@ from ..contact.linear import LinearModel
 from ..cycle import Simulation
 from ..errors import InputError
 from ..events import RemoveWall
+from ..running import steps_in
+from .run_to_rest import RunToRest
 from ..scene import Scene
 from .clump_column import pack_clump_column
 
@@ -257,7 +259,7 @@ def _settle(pos, radius, box, model, how, fixed, progress, threads):
     at_least, at_most = how["seconds"]
     sim.run(time=at_least, progress=progress)
     while sim.time < at_most and how["moving"](sim.balls.vel):
-        sim.run(time=how["chunk"])
+        sim.run(steps=steps_in(how["chunk"], sim.dt))
     return sim.balls.pos.copy()
 
 
@@ -484,7 +486,8 @@ def baffle_clear_time(H, r_max, baffle_speed):
 def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, model=None,
                  local_damping=0.0, baffle_speed=None, max_time=None, check_every=0.05,
                  rest_energy=0.01, progress=False, rotation=True, threads=None, safety=0.5,
-                 skin=None, packing=None, deactivation=None, grains=None):
+                 skin=None, packing=None, deactivation=None, grains=None, watchers=(),
+                 checkpoint=None, checkpoint_every=600.0):
     """Build a case, withdraw baffle 1, run until the deposit rests; measure it.
 
     ``model`` defaults to Table 1 with the :data:`CALIBRATED` rolling resistance and
@@ -492,7 +495,10 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
     critical one) and ``skin`` [m] go to the :class:`~granular.cycle.Simulation`;
     ``packing`` is :func:`pack_column`'s method (default :data:`DEFAULT_PACKING`);
     ``deactivation`` (opt-in) puts resting balls to sleep (:mod:`granular.sleep`);
-    ``grains`` builds the column of clumps (:func:`column_scene`).
+    ``grains`` builds the column of clumps (:func:`column_scene`). ``watchers``,
+    ``checkpoint`` (a restart file written every ``checkpoint_every`` [s] of wall-clock
+    time, on Ctrl-C and at the end; :func:`finish_collapse` finishes it) are those of
+    :class:`~granular.scenes.run_to_rest.RunToRest`.
 
     Returns ``(sim, result)``; ``result`` holds the measurements, the end reason
     (``'rest'``, ``'time cap'`` or ``'interrupted'``) and run statistics.
@@ -509,14 +515,34 @@ def run_collapse(case=1, dim=2, scale=1.0, length=None, height=None, seed=0, mod
         sim = Simulation(scene, model, local_damping=local_damping, max_initial_overlap=0.5,
                          threads=threads, safety=safety, skin=skin,
                          deactivation=deactivation)
-    pos0 = sim.balls.pos.copy()
+    job = dict(info=info, pos0=sim.balls.pos.copy(), model=model,
+               local_damping=local_damping)
     _withdraw_baffle(sim, info, float(scene.balls.radius.max()), baffle_speed)
-    if max_time is None:
-        max_time = time_cap(info["H"])
-    reason, history = _run_to_rest(sim, info, max_time, check_every, rest_energy, progress)
-    wall_s = _time.perf_counter() - t0
-    return sim, _collapse_result(sim, info, pos0, reason, wall_s, model, local_damping,
-                                 history)
+    run = RunToRest(sim, time_cap(info["H"]) if max_time is None else max_time, check_every,
+                    DepositAtRest(info, rest_energy), _energy_row, job=job)
+    run.wall_s = _time.perf_counter() - t0           # building the simulation counts
+    return finish_collapse(run, progress, watchers, checkpoint, checkpoint_every)
+
+
+def finish_collapse(run, progress=False, watchers=(), checkpoint=None,
+                    checkpoint_every=600.0):
+    """Run a collapse's :class:`~granular.scenes.run_to_rest.RunToRest` to its end (a
+    new one, or one read from a checkpoint with
+    :func:`~granular.scenes.run_to_rest.read_run`: the same deposit, bitwise, as the run
+    never stopped); returns ``(sim, result)`` as :func:`run_collapse` does."""
+    reason = run.run(progress, watchers, checkpoint, checkpoint_every)
+    return run.sim, collapse_result(run, reason)
+
+
+class DepositAtRest:
+    """``at_rest(sim)`` of a collapse: :func:`deposit_at_rest` with the case's ``info``."""
+
+    def __init__(self, info, rest_energy):
+        self.info = info
+        self.rest_energy = rest_energy
+
+    def __call__(self, sim):
+        return deposit_at_rest(sim, self.info, self.rest_energy)
 
 
 def _withdraw_baffle(sim, info, r_max, baffle_speed):
@@ -528,43 +554,24 @@ def _withdraw_baffle(sim, info, r_max, baffle_speed):
         sim.at(lift_time, RemoveWall(1))
 
 
-def _run_to_rest(sim, info, max_time, check_every, rest_energy, progress):
-    """Run in chunks of ``check_every`` [s] until the deposit rests or ``max_time``;
-    returns the end reason and the energy rows recorded after each chunk."""
-    reason = "time cap"
-    history = [_energy_row(sim)]
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-        bar = tqdm(total=round(max_time, 2), unit="s(sim)", mininterval=0.5)
-    try:
-        while sim.time < max_time - 1e-12:
-            before = sim.time
-            sim.run(time=min(check_every, max_time - sim.time))
-            history.append(_energy_row(sim))
-            if bar is not None:
-                bar.update(round(sim.time - before, 4))
-            if sim.time > 0.3 and deposit_at_rest(sim, info, rest_energy):
-                reason = "rest"
-                break
-    except KeyboardInterrupt:
-        reason = "interrupted"
-    finally:
-        if bar is not None:
-            bar.close()
-    return reason, history
+def _residual_scale(e):
+    """The energy [J] that ``residual_relative`` divides the residual by."""
+    return e["residual"] / e["residual_relative"] if e["residual_relative"] else None
 
 
 def _centre_of_mass(pos, mass):
     return (pos * mass[:, None]).sum(0) / mass.sum()
 
 
-def _collapse_result(sim, info, pos0, reason, wall_s, model, local_damping, history):
-    """The deposit's measurements, ``info`` and the run's statistics, as one dict.
+def collapse_result(run, reason):
+    """The deposit's measurements, the case's ``info`` and the run's statistics, as one
+    dict, from a finished :class:`~granular.scenes.run_to_rest.RunToRest`.
 
     The centre-of-mass drop and the displacements need the balls of the start: they are
     None once balls have left the scene.
     """
+    sim, job = run.sim, run.job
+    info, pos0 = job["info"], job["pos0"]
     result = measure_deposit(sim, info)
     e = sim.energy()
     same_balls = len(pos0) == len(sim.balls)
@@ -572,12 +579,14 @@ def _collapse_result(sim, info, pos0, reason, wall_s, model, local_damping, hist
     com = _centre_of_mass(sim.balls.pos, sim.balls.mass)
     result.update(info)
     result.update(dict(end=reason, sim_time_s=sim.time, steps=sim.steps, dt_s=sim.dt,
-                       wall_s=wall_s, energy_residual=e["residual_relative"], energy=e,
+                       wall_s=run.wall_s, energy_residual=e["residual_relative"], energy=e,
                        com_drop_mm=1e3 * float(com0[-1] - com[-1]) if com0 is not None else None,
                        displacement=np.linalg.norm(sim.balls.pos - pos0, axis=1)
                        if same_balls else None,
-                       model=repr(model), local_damping=local_damping,
-                       energy_history=history))
+                       model=repr(job["model"]), local_damping=job["local_damping"],
+                       energy_history=run.rows,
+                       energy_reference=dict(start=sim.ledger.initial,
+                                             residual_scale=_residual_scale(e))))
     return result
 
 

@@ -9,8 +9,11 @@ prints. The figure like the paper's Fig. 8 is drawn by
 import json
 
 from ..errors import InputError
-from ..scenes.collapse import (CALIBRATED, TABLE1, default_model, format_table, grain_word,
-                               hertz_model, run_collapse)
+from ..io import VtkSeries
+from ..scenes.collapse import (CALIBRATED, ENERGY_HISTORY, TABLE1, default_model,
+                               finish_collapse, format_table, grain_word, hertz_model,
+                               run_collapse)
+from ..scenes.run_to_rest import read_run
 
 #: The main job's defaults (see :data:`granular.scenes.collapse.CALIBRATED`).
 DEFAULT_RR_FRIC = CALIBRATED["rr_fric"]
@@ -21,7 +24,8 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
                      rr_fric=DEFAULT_RR_FRIC, restitution=DEFAULT_RESTITUTION, fric=None,
                      local_damping=0.0, baffle_speed=None, max_time=None, threads=None,
                      json_path=None, progress=False, packing=None, deactivation=None,
-                     grains=None, law="linear"):
+                     grains=None, law="linear", checkpoint=None, checkpoint_every=600.0,
+                     resume=None, vtk_dir=None, vtk_every=0.05, watchers=()):
     """Run a case's collapse with the main job's model; returns ``(sim, result)``.
 
     With no arguments this is ``granular collapse``: case 1 in 2D at the paper's size, with
@@ -60,6 +64,17 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
     law : {"linear", "hertz"}
         Table 1's law, or Hertz–Mindlin as stiff at an overlap of 1 % of R*
         (:func:`granular.scenes.collapse.hertz_model`).
+    checkpoint, checkpoint_every : str, float
+        A restart file written every ``checkpoint_every`` [s of wall-clock time], on
+        Ctrl-C and at the end (:mod:`granular.restart`).
+    resume : str, optional
+        Finish the run checkpointed in this file (its own options; those above that
+        define the run are not used): the same deposit as the run never stopped.
+    vtk_dir, vtk_every : str, float
+        Write the balls and walls for ParaView every ``vtk_every`` [s of model time]
+        (:class:`granular.io.VtkSeries`).
+    watchers : sequence
+        More watchers (``interval_s``, ``__call__(sim)``, ``finish(sim)``), e.g. a movie.
 
     Returns
     -------
@@ -67,16 +82,36 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
         The simulation at the end of the run, and what
         :func:`granular.scenes.collapse.run_collapse` returns.
     """
-    model = job_model(rr_fric, restitution, fric, law, dim, scale)
-    sim, result = run_collapse(case=case, dim=dim, scale=scale, length=_metres(length_mm),
-                               height=_metres(height_mm), seed=seed, model=model,
-                               local_damping=local_damping, baffle_speed=baffle_speed,
-                               max_time=max_time, progress=progress, threads=threads,
-                               packing=packing, deactivation=deactivation, grains=grains)
+    watchers = list(watchers)
+    saving = dict(watchers=watchers, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
+                  progress=progress)
+    if resume is not None:
+        sim, run = read_run(resume, threads)
+        if vtk_dir is not None:
+            watchers.append(VtkSeries(vtk_dir, vtk_every, reference=run.job["pos0"]))
+        sim, result = finish_collapse(run, **saving)
+    else:
+        if vtk_dir is not None:
+            watchers.append(_VtkFromStart(vtk_dir, vtk_every))
+        model = job_model(rr_fric, restitution, fric, law, dim, scale)
+        sim, result = run_collapse(
+            case=case, dim=dim, scale=scale, length=_metres(length_mm),
+            height=_metres(height_mm), seed=seed, model=model, local_damping=local_damping,
+            baffle_speed=baffle_speed, max_time=max_time, threads=threads, packing=packing,
+            deactivation=deactivation, grains=grains, **saving)
     if json_path:
         with open(json_path, "w") as f:
             json.dump(json_record(result), f, indent=2)
     return sim, result
+
+
+class _VtkFromStart(VtkSeries):
+    """A VTK series whose displacements count from its first frame (the run's start)."""
+
+    def __call__(self, sim):
+        if self.reference is None:
+            self.reference = sim.balls.pos.copy()
+        super().__call__(sim)
 
 
 def job_model(rr_fric, restitution, fric, law="linear", dim=2, scale=1.0):
@@ -126,4 +161,17 @@ def json_record(result):
         if k in result:
             v = result[k]
             out[k] = v.item() if hasattr(v, "item") else v
+    if "energy_history" in out:
+        out["energy_history"] = energy_table(result)
     return out
+
+
+def energy_table(result):
+    """The energy history of a result, labelled: its columns and their units (J per metre
+    of thickness in 2D), one row per check of the rest criterion, and the reference
+    values: the stored energies at the start and the energy the relative residual is
+    taken of."""
+    unit = "J/m" if result["dim"] == 2 else "J"
+    return dict(columns=list(ENERGY_HISTORY), units=["s"] + [unit] * (len(ENERGY_HISTORY) - 1),
+                rows=[[float(x) for x in row] for row in result["energy_history"]],
+                reference=dict(result.get("energy_reference") or {}, unit=unit))
