@@ -68,3 +68,15 @@ def test_the_figure_shows_the_paper_and_the_energy_unit(dim, unit):
     cells = {c.get_text().get_text() for c in ax_t.tables[0].get_celld().values()}
     assert {"173", "461", "23.4", "200", "420", "29.5", "190", "410", "30.0"} <= cells
     assert ("26961" in cells) == (dim == 3)   # Table 2's count is of the 3D column
+    kinetic = ax_e.get_lines()[1].get_ydata()
+    np.testing.assert_allclose(kinetic, [0.0, 1.1])      # kinetic + rotational
+
+
+def test_the_energy_panel_reads_a_json_records_labelled_table():
+    from granular.scenes.collapse import ENERGY_HISTORY
+    result = _result()
+    rows = result["energy_history"]
+    result["energy_history"] = dict(columns=list(ENERGY_HISTORY)[::-1],
+                                    rows=[row[::-1] for row in rows])
+    ax_e = collapse_figure(_sim(2), result).axes[2]
+    np.testing.assert_allclose(ax_e.get_lines()[1].get_ydata(), [0.0, 1.1])

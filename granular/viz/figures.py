@@ -188,12 +188,18 @@ def energy_unit(dim):
 
 
 def energy_panel(ax, result):
-    """The energy ledger of ``result['energy_history']`` over time on ``ax``."""
-    hist = np.array(result.get("energy_history") or [[0.0] * 10])
+    """The energy ledger of ``result['energy_history']`` over time on ``ax``: the rows of
+    :data:`~granular.scenes.collapse.ENERGY_HISTORY`, or a JSON record's labelled table
+    (``columns`` and ``rows``)."""
+    hist = result.get("energy_history") or []
+    names = ENERGY_HISTORY
+    if isinstance(hist, dict):
+        names, hist = hist["columns"], hist["rows"]
+    hist = np.array(hist, dtype=float)
     if len(hist) < 2:
         ax.axis("off")
         return
-    col = {name: hist[:, i] for i, name in enumerate(ENERGY_HISTORY)}
+    col = {name: hist[:, i] for i, name in enumerate(names)}
     t = col["time"]
     ax.plot(t, col["gravity"] - col["gravity"][0], label="gravity (change)")
     ax.plot(t, col["kinetic"] + col["rotational"], label="kinetic + rotational")

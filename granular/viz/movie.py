@@ -4,7 +4,8 @@
 ``interval_s`` simulated seconds (``movie(sim)`` records a frame) and once at the end
 (``movie.finish(sim)``); ``movie.write()`` then renders the frames with matplotlib's
 animation writers (ffmpeg for ``.mp4``, Pillow for ``.gif``), balls drawn and coloured
-by displacement as in :func:`granular.viz.collapse_figure`.
+by displacement as in :func:`granular.viz.collapse_figure` (the displacement since the
+first frame recorded: in a resumed run, since the resume).
 
 Memory: a frame keeps float32 copies of the balls' x-z positions, radii and
 displacements (12 bytes a ball; radii shared while they do not change), so the 3D
