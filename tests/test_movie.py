@@ -115,3 +115,14 @@ def test_mp4_is_written_with_ffmpeg(tmp_path):
     path = movie.write()
     with open(path, "rb") as f:
         assert f.read(12)[4:8] == b"ftyp"                  # an MP4 container
+
+
+def test_the_collapse_loop_calls_it_at_each_interval_and_at_the_end(tmp_path):
+    from granular.scenes.collapse import run_collapse
+    movie = CollapseMovie(tmp_path / "c.gif", every_s=0.04)
+    sim, result = run_collapse(case=1, dim=2, scale=3.0, max_time=0.1, watchers=[movie])
+    times = [f[0] for f in movie.frames]
+    assert times[0] == 0.0 and times[-1] == sim.time
+    np.testing.assert_allclose(times[1:3], [0.04, 0.08], atol=1.01 * sim.dt)
+    np.testing.assert_allclose(movie.frames[-1][3], 1e3 * result["displacement"], rtol=1e-5)
+    assert len(movie.frames[0][4]) == len(movie.frames[-1][4])   # baffle 1 out from t = 0
