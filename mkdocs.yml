@@ -115,6 +115,8 @@ nav:
           - Benchmarks: api/bench.md
       - Figures: api/viz.md
   - Running a scene in LIGGGHTS: liggghts.md
+  - "Looking at 3D: ParaView, notebooks": paraview.md
+  - "Long runs: restart and checkpoints": long-runs.md
   - Results: results.md
   - "Verification: Chung & Ooi": verification.md
   - Performance: performance.md
