@@ -34,8 +34,10 @@ import numpy as np
 from ._optional import require_extra
 from .cycle import Simulation
 from .errors import InputError, checked_number
+from .scene import Balls
 
-__all__ = ["write_vtk", "VtkSeries", "VtkFiles", "ball_fields", "ball_ids", "wall_mesh"]
+__all__ = ["write_vtk", "VtkSeries", "VtkFiles", "ball_fields", "ball_ids", "wall_mesh",
+           "write_pvd"]
 
 #: The files :func:`write_vtk` wrote: ``balls`` and ``walls`` (pathlib.Path).
 VtkFiles = namedtuple("VtkFiles", "balls walls")
@@ -88,21 +90,24 @@ def _reference(reference, ids, dim):
 
 
 def ball_fields(sim, reference=None):
-    """The point data of the balls file, as a dict of arrays (vectors (n, 3), z = 0 in 2D).
+    """The point data of the balls file, as a dict of arrays (vectors (n, 3), z = 0 in 2D),
+    for a :class:`~granular.cycle.Simulation` or plain :class:`~granular.scene.Balls`
+    (ids ``arange(n)``, no clumps).
 
     ``displacement`` is ``pos - reference[id]``: ``reference`` holds the positions at the
     start of the run, one row per ball of the start (e.g. the scene's ``balls.pos``, or
     positions copied from ``sim.balls.pos`` before running). A Simulation does not keep
     its start, so without ``reference`` the displacement is written as zeros.
     """
-    ids = ball_ids(sim)
-    ref = _reference(reference, ids, sim.dim)
-    b = sim.balls
+    b = sim if isinstance(sim, Balls) else sim.balls
+    ids = np.arange(len(b)) if isinstance(sim, Balls) else ball_ids(sim)
+    ref = _reference(reference, ids, b.dim)
+    body = sim.clumps.body.copy() if not isinstance(sim, Balls) and len(sim.clumps) else \
+        np.full(len(b), -1, dtype=np.int64)
     disp = np.zeros((len(b), 3)) if ref is None else _xyz(b.pos - ref[ids])
     return {"radius": b.radius.copy(), "velocity": _xyz(b.vel),
             "spin": _xyz(b.angular, last=True), "displacement": disp, "id": ids,
-            "body": sim.clumps.body.copy() if len(sim.clumps)
-            else np.full(len(b), -1, dtype=np.int64)}
+            "body": body}
 
 
 def wall_mesh(sim):

@@ -221,5 +221,5 @@ def test_the_extras_are_in_pyproject():
         "optional-dependencies"]
     for extra, modules in _optional.EXTRAS.items():
         for name in modules:
-            for where in (extra, "test", *(["lessons"] if extra == "view" else [])):
+            for where in (extra, "test", "lessons"):      # lesson 17 uses both
                 assert any(r.startswith(name) for r in extras[where]), (where, name)
