@@ -68,7 +68,7 @@ def checked_int(owner, name, value, *, low=None, high=None, fix=""):
             raise TypeError
         number = int(operator.index(number))
     except TypeError:
-        raise InputError(f"{owner}: {name}={value!r} is not a whole number. "
+        raise InputError(f"{owner}: {name}={value!r} is not a whole number (an integer). "
                          f"{fix}".rstrip()) from None
     if (low is not None and number < low) or (high is not None and number > high):
         span = (f"between {low} and {high}" if low is not None and high is not None
