@@ -25,8 +25,15 @@ def require_extra(extra, needed_by, instead=""):
         try:
             modules.append(importlib.import_module(name))
         except ImportError as err:
-            raise MissingExtraError(
-                f"{needed_by} needs {name}, which is not installed: pip install "
-                f"'granular-dem[{extra}]' (in a clone of the repository: pip install -e "
-                f"'.[{extra}]')." + (f" {instead}" if instead else "")) from err
+            raise missing_extra(needed_by, name, extra, instead) from err
     return modules
+
+
+def missing_extra(needed_by, requirement, extra, instead=""):
+    """The :class:`~granular.errors.MissingExtraError` of ``needed_by`` missing
+    ``requirement``, which ``pip install 'granular-dem[extra]'`` installs (the one wording
+    of every such message, the tools' too)."""
+    return MissingExtraError(
+        f"{needed_by} needs {requirement}, which is not installed: pip install "
+        f"'granular-dem[{extra}]' (in a clone of the repository: pip install -e "
+        f"'.[{extra}]')." + (f" {instead}" if instead else ""))

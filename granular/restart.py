@@ -14,7 +14,7 @@ a file from another format or version, or one cut short or damaged, is refused w
 renamed over it, so a process killed while writing leaves the previous file whole.
 
 Compiled kernels are not stored: each is saved as the factory call that made it
-(:data:`granular._jit.RECIPES`) and made again (or read from numba's cache) on load.
+(``granular._jit.RECIPES``) and made again (or read from numba's cache) on load.
 A pickle runs code when it is loaded: load only restart files you trust (your own).
 
 Prescribed wall motions must be data to be saved (a constant velocity,

@@ -3,7 +3,7 @@ them (``[project.optional-dependencies]`` in pyproject.toml): one place, so the 
 and the package metadata agree (tests/test_extras.py checks it)."""
 import importlib
 
-from ..errors import MissingExtraError
+from .._optional import missing_extra
 
 #: module -> (the extra that installs it, the pip requirement it stands for)
 EXTRAS = {
@@ -23,8 +23,4 @@ def require(module, needed_by, instead=""):
         return importlib.import_module(module)
     except ImportError as err:
         extra, requirement = EXTRAS[module]
-        raise MissingExtraError(
-            f"{needed_by} needs {requirement}, which is not installed: "
-            f"pip install 'granular-dem[{extra}]' (in a clone of the repository: pip "
-            f"install -e '.[{extra}]')." + (f" {instead}" if instead else "")
-        ) from err
+        raise missing_extra(needed_by, requirement, extra, instead) from err

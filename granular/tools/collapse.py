@@ -28,90 +28,58 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
                      resume=None, vtk_dir=None, vtk_every=0.05, watchers=()):
     """Run a case's collapse with the main job's model; returns ``(sim, result)``.
 
-    With no arguments this is ``granular collapse``: case 1 in 2D at the paper's size, with
-    Table 1's linear model, the calibrated rolling resistance and the normal dashpot.
+    With no arguments this is ``granular collapse``: case 1 in 2D at the paper's size, Table
+    1's linear model with the calibrated rolling resistance and normal dashpot.
 
     Parameters
     ----------
-    case, dim : int
+    case, dim, scale : int, int, float
         The source study's column, 1-6 (Tables 2-3); 2 (discs in the box's x-z section)
-        or 3 (spheres in the whole box).
-    scale : float
-        Factor on every ball radius (> 1: fewer, larger balls).
+        or 3 (spheres in the whole box); a factor on every ball radius (> 1: fewer balls).
     length_mm, height_mm, seed : float, optional; int
         A custom column length L and height H [mm]; the packing's seed.
-    rr_fric, restitution : float
-        Rolling resistance mu_r (PFC rrlinear) [-]; normal restitution e (the dashpot) [-].
-    fric : float, optional
-        Friction coefficient (default: Table 1's 0.35) [-].
-    local_damping : float
-        PFC's local damping coefficient [-].
-    baffle_speed : float, optional
-        Lift baffle 1 at this speed [m/s] (default: remove it at once).
-    max_time : float, optional
-        Cap on the simulated time [s] (default: the case's time cap).
-    threads : int, optional
-        Threads for the kernels (default: 1 below 4000 balls, else all).
-    json_path : str, optional
-        Write :func:`json_record` of the result to this file.
-    progress : bool
-    packing : {"distribute", "pour"}, optional
-        How the column is packed (default: distributed in 3D, poured in 2D).
-    deactivation : granular.Deactivation or True, optional
-        Put resting balls to sleep (opt-in; see :mod:`granular.sleep`).
-    grains : {"balls", "clump2", "clump2:A"}, optional
-        Balls, or two-pebble clumps (:func:`granular.scenes.collapse.grain_template`).
-    law : {"linear", "hertz"}
-        Table 1's law, or Hertz–Mindlin as stiff at an overlap of 1 % of R*
-        (:func:`granular.scenes.collapse.hertz_model`).
-    checkpoint, checkpoint_every : str, float
-        A restart file written every ``checkpoint_every`` [s of wall-clock time], on
-        Ctrl-C and at the end (:mod:`granular.restart`).
-    resume : str, optional
-        Finish the run checkpointed in this file (its own options; those above that
-        define the run are not used): the same deposit as the run never stopped.
-    vtk_dir, vtk_every : str, float
-        Write the balls and walls for ParaView every ``vtk_every`` [s of model time]
-        (:class:`granular.io.VtkSeries`).
-    watchers : sequence
-        More watchers (``interval_s``, ``__call__(sim)``, ``finish(sim)``), e.g. a movie.
-
-    Returns
-    -------
-    sim, result : granular.Simulation, dict
-        The simulation at the end of the run, and what
-        :func:`granular.scenes.collapse.run_collapse` returns.
+    rr_fric, restitution, fric : float
+        Rolling resistance mu_r (PFC rrlinear), normal restitution e (the dashpot) and
+        friction (default: Table 1's 0.35) [-].
+    local_damping, baffle_speed, max_time : float
+        PFC's local damping [-]; lift baffle 1 at this speed [m/s] (default: remove it at
+        once); cap on the model time [s] (default: the case's time cap).
+    threads, progress, json_path : int, bool, str
+        Threads for the kernels (default: 1 below 4000 balls, else all); a progress bar;
+        a file for :func:`json_record` of the result.
+    packing, grains, deactivation, law
+        ``"distribute"`` or ``"pour"`` (default: distributed in 3D, poured in 2D);
+        ``"balls"``, ``"clump2"`` or ``"clump2:A"`` (two-pebble clumps,
+        :func:`granular.scenes.collapse.grain_template`); True puts resting balls to sleep
+        (:mod:`granular.sleep`); ``"linear"`` (Table 1) or ``"hertz"`` (Hertz–Mindlin as
+        stiff at an overlap of 1 % of R*, :func:`granular.scenes.collapse.hertz_model`).
+    checkpoint, checkpoint_every, resume : str, float, str
+        A restart file written every ``checkpoint_every`` [s of wall-clock time], on Ctrl-C
+        and at the end (:mod:`granular.restart`); finish the run checkpointed in
+        ``resume`` instead (its own options: those that define the run are not used).
+    vtk_dir, vtk_every, watchers
+        ParaView files every ``vtk_every`` [s of model time] (:class:`granular.io.VtkSeries`);
+        more watchers (``interval_s``, ``__call__(sim)``, ``finish(sim)``), e.g. a movie.
     """
     watchers = list(watchers)
     saving = dict(watchers=watchers, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
                   progress=progress)
-    if resume is not None:
-        sim, run = read_run(resume, threads)
-        if vtk_dir is not None:
-            watchers.append(VtkSeries(vtk_dir, vtk_every, reference=run.job["pos0"]))
+    run = None if resume is None else read_run(resume, threads)[1]
+    if vtk_dir is not None:           # displacements from the run's start
+        watchers.append(VtkSeries(vtk_dir, vtk_every, reference=run and run.job["pos0"]))
+    if run is not None:
         sim, result = finish_collapse(run, **saving)
     else:
-        if vtk_dir is not None:
-            watchers.append(_VtkFromStart(vtk_dir, vtk_every))
-        model = job_model(rr_fric, restitution, fric, law, dim, scale)
         sim, result = run_collapse(
             case=case, dim=dim, scale=scale, length=_metres(length_mm),
-            height=_metres(height_mm), seed=seed, model=model, local_damping=local_damping,
-            baffle_speed=baffle_speed, max_time=max_time, threads=threads, packing=packing,
+            height=_metres(height_mm), seed=seed, local_damping=local_damping,
+            model=job_model(rr_fric, restitution, fric, law, dim, scale), threads=threads,
+            baffle_speed=baffle_speed, max_time=max_time, packing=packing,
             deactivation=deactivation, grains=grains, **saving)
     if json_path:
         with open(json_path, "w") as f:
             json.dump(json_record(result), f, indent=2)
     return sim, result
-
-
-class _VtkFromStart(VtkSeries):
-    """A VTK series whose displacements count from its first frame (the run's start)."""
-
-    def __call__(self, sim):
-        if self.reference is None:
-            self.reference = sim.balls.pos.copy()
-        super().__call__(sim)
 
 
 def job_model(rr_fric, restitution, fric, law="linear", dim=2, scale=1.0):
