@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+import granular as gr
 from granular import measure
 from granular.scenes import collapse as C
 
@@ -160,3 +161,28 @@ def test_porosity_cuts_the_caps_above_the_column_top(dim):
     pos[0, -1] = 0.5                                     # wholly inside
     assert C.column_porosity(pos, np.array([r]), dim, 1.0, 1.0, width=1.0) == \
         pytest.approx(1.0 - 2 * half)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    (dict(length=-0.05), "length=-0.05 must be > 0"),
+    (dict(height=0.0), "height=0.0 must be > 0"),
+    (dict(length=1.6), "does not fit the model box"),
+    (dict(height=float("nan")), "height=nan must be finite"),
+])
+def test_a_column_that_is_no_column_is_refused(kwargs, words):
+    from granular.scenes.collapse import case_geometry
+    with pytest.raises(gr.InputError, match=words):
+        case_geometry(1, **kwargs)
+
+
+def test_a_column_too_small_for_one_ball_is_refused_before_packing():
+    from granular.scenes.collapse import column_scene
+    with pytest.raises(gr.InputError, match="cannot hold a ball"):
+        column_scene(1, 2, scale=1.0, length=0.005, height=0.2)
+
+
+@pytest.mark.parametrize("e", [1.5, 0.0, -0.2])
+def test_the_restitution_is_named_when_out_of_range(e):
+    from granular.scenes.collapse import default_model
+    with pytest.raises(gr.InputError, match="restitution="):
+        default_model(restitution=e)

@@ -18,7 +18,7 @@ from .._vec import ball_volume
 from ..contact.hertz import HertzModel
 from ..contact.linear import LinearModel
 from ..cycle import Simulation
-from ..errors import InputError
+from ..errors import InputError, checked_number
 from ..events import RemoveWall
 from ..running import steps_in
 from .run_to_rest import RunToRest
@@ -60,7 +60,19 @@ def case_geometry(case, length=None, height=None):
     if case not in CASES:
         raise InputError(f"case={case!r}: the source study has cases 1-6 (Tables 2-3).")
     _, L, H, S = CASES[case]
-    return (L if length is None else float(length), H if height is None else float(height), S)
+    if length is not None:
+        L = checked_number("case_geometry", "length", length, low=0.0, low_inclusive=False,
+                           fix="Give the column's length in metres.")
+    if height is not None:
+        H = checked_number("case_geometry", "height", height, low=0.0, low_inclusive=False,
+                           fix="Give the column's height in metres.")
+    reach = L + (S or 0.0)
+    if reach >= BOX_M[0] or H >= BOX_M[2]:
+        raise InputError(f"case_geometry: a column of L = {L:g} m"
+                         + (f" with baffle 2 at L + S = {reach:g} m" if S else "")
+                         + f" and H = {H:g} m does not fit the model box "
+                         f"({BOX_M[0]:g} m long, {BOX_M[2]:g} m high, Fig. 5).")
+    return L, H, S
 
 
 def column_walls(dim, L, S=None, box=BOX_M, baffle_velocity=None):
@@ -169,6 +181,11 @@ def _pack(dim, L, H, r_min, ratio, density, seed, width, settle_model, progress,
     r_mid = 0.5 * (r_min + r_max)
     pitch = 2.0 * r_max * 1.15
     extent = [L] + ([width] if dim == 3 else [])
+    if min(extent + [H]) < 2.0 * r_max:
+        raise InputError(f"column: L = {L:g} m, H = {H:g} m"
+                         + (f", width {width:g} m" if dim == 3 else "")
+                         + f" cannot hold a ball of radius up to {r_max:g} m; make the "
+                         "column larger or the balls smaller (scale).")
     per_axis = [max(int(e // pitch), 1) for e in extent]
     # Fill high enough that the settled packing still reaches H: the lattice is loose
     # (solid fraction phi0), a settled random packing is about DENSE[dim].
@@ -389,6 +406,11 @@ def default_model(rr_fric=0.0, restitution=None, dp_nratio=None):
     e = exp(-zeta pi / sqrt(1 - zeta^2)); the paper gives no damping, so it is a choice.
     """
     if restitution is not None:
+        restitution = checked_number("default_model", "restitution", restitution, low=0.0,
+                                     low_inclusive=False)
+        if restitution > 1.0:
+            raise InputError(f"default_model: restitution={restitution} must be in (0, 1] "
+                             "(1: no normal dashpot).")
         ln_e = math.log(restitution)
         dp_nratio = -ln_e / math.sqrt(math.pi**2 + ln_e**2)
     return LinearModel(emod=TABLE1["emod"], kratio=TABLE1["kratio"], fric=TABLE1["fric"],
@@ -636,10 +658,18 @@ def grain_word(result):
 
 
 def format_table(result):
-    """:func:`comparison_rows` as aligned text: ours, PFC, test and the differences."""
+    """:func:`comparison_rows` as aligned text: ours, PFC, test and the differences
+    (``-`` where a figure is missing, e.g. the slope of a run stopped before the deposit
+    formed)."""
     lines = [f"{'':32s}{'granular':>9s}   {'PFC (paper)':>11s}   {'test (lab)':>10s}"
              f"   {'ours - PFC':>10s}   {'ours - test':>11s}"]
     for name, ours, pfc, test in comparison_rows(result):
+        if isinstance(ours, float) and not math.isfinite(ours):
+            ours = None
+        if ours is None:
+            lines.append(f"{name:32s}{'-':>9s}   {'-' if pfc is None else pfc:>11}   "
+                         f"{'-' if test is None else test:>10}")
+            continue
         d_pfc = "" if pfc is None or ours is None else f"{ours - pfc:+.1f}"
         d_test = "" if test is None or ours is None else f"{ours - test:+.1f}"
         o = f"{ours:9.1f}" if isinstance(ours, float) else f"{ours:9d}"

@@ -62,8 +62,8 @@ def run_collapse_job(case=1, dim=2, scale=1.0, length_mm=None, height_mm=None, s
         more watchers (``interval_s``, ``__call__(sim)``, ``finish(sim)``), e.g. a movie.
     """
     watchers = list(watchers)
-    saving = dict(watchers=watchers, checkpoint=checkpoint, checkpoint_every=checkpoint_every,
-                  progress=progress)
+    saving = dict(watchers=watchers, checkpoint=checkpoint or resume,  # a resumed run
+                  checkpoint_every=checkpoint_every, progress=progress)  # checkpoints on
     run = None if resume is None else read_run(resume, threads)[1]
     if vtk_dir is not None:           # displacements from the run's start
         watchers.append(VtkSeries(vtk_dir, vtk_every, reference=run and run.job["pos0"]))
