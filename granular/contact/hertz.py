@@ -37,7 +37,7 @@ from ..errors import InputError, checked_number
 from .hertz_damping import damping_ratio
 from .law import ContactLaw, register_response, shear_and_rolling
 from .rolling import effective_radius, rolling_law
-from .tangential import in_plane, twist_of, twisted
+from .tangential import in_plane, slip_loss, twist_of, twisted
 
 #: The Hertz law's record in compiled code: effective moduli E*, G* [Pa] of ball-ball and
 #: ball-facet contacts, friction, Tsuji's beta (as both dashpot ratios of the protocol),
@@ -283,18 +283,19 @@ def hertz_response(law, c, history, src, dst, dt, dim, friction, rotation, rolli
         if rotation and dim == 3:
             xi = twisted(xi, normal, turn)
         xi = in_plane(xi, normal)
-        # the spring's energy change as k_t follows the overlap (delta one step ago)
-        delta_old = max(delta + v_n * dt, 0.0)
-        kt_old = 8.0 * g_star * math.sqrt(r_star * delta_old)
-        e_slip -= 0.5 * (kt - kt_old) * V.dot(xi, xi)
+        xi_old = xi
+        kt_old = 8.0 * g_star * math.sqrt(r_star * max(_overlap_before(c, dt), 0.0))
         v_t = V.sub(v_rel, V.scale(normal, v_n))
         xi = V.add(xi, V.scale(v_t, dt))
         f_max = law.fric * fn
         trial2 = kt * kt * V.dot(xi, xi)
         if trial2 > f_max * f_max:                          # the spring slides
             trial = math.sqrt(trial2)
-            e_slip += f_max * (trial - f_max) / kt
+            e_slip += slip_loss(V.scale(xi_old, kt_old), V.scale(xi, kt), trial, f_max, kt)
             xi = V.scale(xi, f_max / trial)
+        # the spring's energy change as k_t follows the overlap, at fixed xi: taken over
+        # the step at the mean of xi's two ends (second order in dt)
+        e_slip -= 0.5 * (kt - kt_old) * V.dot(xi_old, xi)
         spring = V.scale(xi, -kt)
         force = V.add(force, spring)
         if law.dp_sratio > 0.0 and trial2 < f_max * f_max:
@@ -320,6 +321,16 @@ def hertz_response(law, c, history, src, dst, dt, dim, friction, rotation, rolli
         e_strain += e_roll
         e_slip += slip_roll
     return force, m_roll, fn_spring, e_strain, e_slip, e_dash
+
+
+@inline
+def _overlap_before(c, dt):
+    """The contact's overlap one step ago [m], when the centres were v dt back along the
+    drift: exact for a ball pair, and for a facet on its face (a plane that translates)."""
+    if c.r_2 < 0.0:
+        return c.delta + V.dot(c.v_centres, c.normal) * dt
+    reach = c.r_1 + c.r_2
+    return reach - V.norm(V.sub(V.scale(c.normal, reach - c.delta), V.scale(c.v_centres, dt)))
 
 
 @inline

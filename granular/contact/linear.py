@@ -19,7 +19,7 @@ from ..errors import InputError, checked_number
 from ..timestep import dashpot_factor
 from .law import ContactLaw, register_response, shear_and_rolling
 from .rolling import effective_radius, rolling_law
-from .tangential import in_plane, twist_of, twisted
+from .tangential import in_plane, slip_loss, twist_of, twisted
 
 #: The linear law's record in compiled code (all floats; ``deformable`` 1 for the
 #: deformability rule, 0 for direct stiffnesses).
@@ -262,7 +262,7 @@ def linear_law(c, shear, kn, ks, law, dt, friction):
         if sliding:
             trial_mag = math.sqrt(trial2)
             shear_new = V.scale(trial, f_max / trial_mag)
-            e_slip = f_max * (trial_mag - f_max) / ks     # slip distance x force
+            e_slip = slip_loss(s, trial, trial_mag, f_max, ks)
         else:
             shear_new = trial
         force = V.add(force, shear_new)

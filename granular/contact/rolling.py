@@ -14,7 +14,7 @@ import math
 
 from .. import _vec as V
 from .._jit import inline
-from .tangential import in_plane
+from .tangential import in_plane, slip_loss
 
 
 @inline
@@ -27,7 +27,8 @@ def effective_radius(r1, r2):
 
 @inline
 def rolling_law(normal, w_rel, moment, ks, r_eff, fn_spring, mu_r, dt):
-    """New rolling moment on body 2, its strain energy and the energy lost to rolling slip.
+    """New rolling moment on body 2, its strain energy and the energy lost to rolling slip
+    (:func:`~granular.contact.tangential.slip_loss`, second order in dt).
 
     ``w_rel`` = w2 - w1 (3-vectors), ``moment`` the rolling moment stored last step.
     """
@@ -40,8 +41,8 @@ def rolling_law(normal, w_rel, moment, ks, r_eff, fn_spring, mu_r, dt):
     e_slip = 0.0
     if trial2 > m_max * m_max:
         trial_mag = math.sqrt(trial2)
+        e_slip = slip_loss(m, trial, trial_mag, m_max, kr)
         trial = V.scale(trial, m_max / trial_mag)
-        e_slip = m_max * (trial_mag - m_max) / kr
         trial2 = m_max * m_max
     e_strain = 0.5 * trial2 / kr if kr > 0.0 else 0.0
     return trial, e_strain, e_slip

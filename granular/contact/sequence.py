@@ -22,7 +22,9 @@ from .._jit import inline, inline_any_law
 from .law import respond
 
 #: One contact as the law sees it (3-vectors and floats; ``r_2 < 0`` marks a facet).
-Contact = namedtuple("Contact", "normal delta v_rel v_sync w_1 w_2 r_1 r_2 m_eff")
+#: ``v_centres`` is body 2's velocity minus body 1's over the step's drift (no spin): the
+#: positions one step ago were x - v dt, which a law may need to book energy exactly.
+Contact = namedtuple("Contact", "normal delta v_rel v_sync w_1 w_2 r_1 r_2 m_eff v_centres")
 
 
 @inline
@@ -102,7 +104,8 @@ def resolve(law, slot, geometry, one, two, masses, bodies, dt, features):
         m_eff = masses[i]
     else:
         m_eff = masses[i] * masses[two[0]] / (masses[i] + masses[two[0]])
-    contact = Contact(normal, delta, v_rel, v_sync, one[2], two[-2], one[3], two[-1], m_eff)
+    contact = Contact(normal, delta, v_rel, v_sync, one[2], two[-2], one[3], two[-1], m_eff,
+                      V.sub(two[-3], one[1]))
     force, m_roll, _, e_strain, e_slip, e_dash = respond(
         law, contact, history, src, dst, dt, dim, friction, rotation, rolling)
     m_1 = V.ZERO

@@ -4,7 +4,7 @@ Between steps a contact's normal turns and the pair spins about it. The stored s
 force (and a rolling moment) is carried along: turned into the current contact plane
 keeping its magnitude (:func:`in_plane`), and in 3D turned about the normal by the
 pair's mean spin about it (:func:`twist_of`, :func:`twisted`). Laws call these before the
-increment of Eq. (7)–Eq. (8).
+increment of Eq. (7)–Eq. (8), and book a slider's loss with :func:`slip_loss`.
 """
 import math
 
@@ -45,6 +45,19 @@ def twisted(a, normal, turn):
     return V.add(V.sub(a, V.scale(a, one_minus_c)),
                  V.add(V.scale(V.cross(normal, a), s),
                        V.scale(normal, V.dot(normal, a) * one_minus_c)))
+
+
+@inline
+def slip_loss(old, trial, trial_mag, limit, k):
+    """Energy [J] lost in one step by a spring-slider of stiffness ``k`` whose trial force
+    ``trial`` (magnitude ``trial_mag`` > ``limit``) is cut back to the limit: the force
+    over the slip (trial_mag - limit) / k, by the trapezoidal rule, the mean of its
+    components along the slip at the step's two ends: ``old`` (the stored force at the
+    start, turned into today's plane) and the limit at the end. With the spring's energy
+    change this is exactly the work that the force did on the bodies over the step, so
+    the books close to second order in dt; the limit alone (the end of the step) would
+    miss the change of mu F_n over the step, an error of first order."""
+    return 0.5 * (limit + V.dot(old, trial) / trial_mag) * (trial_mag - limit) / k
 
 
 @inline
