@@ -59,7 +59,7 @@ class Simulation:
         critical estimate raises :class:`~granular.errors.InputError` unless ``force_dt``.
     safety : float
         Fraction of the critical timestep used when ``dt`` is None (default 0.5: about 20
-        steps per ball-ball contact with the paper's parameters, energy residual ~1 %).
+        steps per ball-ball contact with the paper's parameters; ledger residual ~0.5 %, as dt^2).
     skin : float, optional
         Verlet skin [m] (default 0.1 x the smallest radius).
     local_damping : float
