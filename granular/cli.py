@@ -196,10 +196,11 @@ class _Help(argparse.RawDescriptionHelpFormatter):
 
 
 class _Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line (and where to find help), status 2."""
+    """An argument parser whose errors are one line (ending in where to find help),
+    status 2."""
 
     def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message}\n(the options: {self.prog} --help)\n")
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
 class _Given(argparse.Action):

@@ -70,8 +70,8 @@ def test_a_bad_option_is_answered_in_one_line_with_status_2():
     proc = subprocess.run([sys.executable, "-m", "granular.cli", "collapse", "--no-such"],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stdout == ""
-    errors = [line for line in proc.stderr.splitlines() if "error:" in line]
-    assert errors == ["granular: error: unrecognized arguments: --no-such"]
+    assert proc.stderr.splitlines() == [
+        "granular: error: unrecognized arguments: --no-such (see granular --help)"]
     proc = subprocess.run([sys.executable, "-m", "granular.cli", "bench", "--dims", "two"],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "argument --dims: invalid" in proc.stderr

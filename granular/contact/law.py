@@ -46,8 +46,11 @@ def respond(law, contact, history, src, dst, dt, dim, friction, rotation, rollin
     contact : :class:`granular.contact.sequence.Contact`
         The contact's geometry and kinematics: ``normal`` (from body 1 to body 2),
         ``delta`` (overlap, Eq. (2)), ``v_rel`` (velocity of body 2 relative to body 1 at the
-        contact point, Eq. (6)), ``v_sync``, the spins, radii (``r_2 < 0``: a facet) and
-        ``m_eff``.
+        contact point, Eq. (6)), ``v_sync``, the spins, radii (``r_2 < 0``: a facet),
+        ``m_eff`` and ``v_centres`` (body 2's velocity minus body 1's over the step's
+        drift, no spin: the centres one step ago were x - v dt, from which a law that books
+        energy with the overlap one step before, as :mod:`granular.contact.hertz` does,
+        computes it).
     history : (p, width) array
         The history slab; the law reads row ``src`` and writes row ``dst`` (a wall contact
         that moved across a mesh seam carries its history from one row to another).
