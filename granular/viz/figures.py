@@ -39,9 +39,9 @@ def collapse_figure(sim, result, path=None):
     Balls coloured by displacement, the initial column outline, the measured surface
     profile and the fitted inclination line, the paper's deposits drawn as outlines
     (:func:`paper_outlines`: the PFC simulation's and the laboratory test's height,
-    runout and inclination), and under them the comparison table
-    (:func:`granular.scenes.collapse.comparison_rows`); beside it the energy ledger over
-    time (J, or J per metre of thickness in 2D). ``sim, result`` are what
+    runout and inclination); under them, side by side, the comparison table
+    (:func:`granular.scenes.collapse.comparison_rows`) and the energy ledger over time (J,
+    or J per metre of thickness in 2D). ``sim, result`` are what
     :func:`granular.scenes.collapse.run_collapse` returns. Saved to ``path`` when one is
     given.
     """
