@@ -125,12 +125,13 @@ def test_a_bad_value_is_one_line_naming_option_value_and_range(capsys, jobs, arg
 
 
 def test_the_first_finding_as_a_user_sees_it():
-    """In a fresh process: no traceback, status 2, stderr with one error line."""
+    """In a fresh process: no traceback, status 2, stderr one line."""
     proc = subprocess.run([sys.executable, "-m", "granular.cli", "collapse", "--scale", "-1"],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and proc.stdout == "" and "Traceback" not in proc.stderr
-    assert [line for line in proc.stderr.splitlines() if "error" in line] == [
-        "granular collapse: error: argument --scale: invalid value '-1': must be a number > 0"]
+    assert proc.stderr.splitlines() == [
+        "granular collapse: error: argument --scale: invalid value '-1': must be a number > 0"
+        " (see granular collapse --help)"]
 
 
 @pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0,

@@ -608,11 +608,13 @@ def test_elastic_box_conserves_energy(dim):
 
 def test_energy_ledger_closes_in_a_pile(dim):
     """A small pile dropped into a box with friction, both dashpots and local damping:
-    stored + lost energy equals the initial energy (|residual_relative| < 1e-2), each loss
+    stored + lost energy equals the initial energy (|residual_relative| < 5e-3), each loss
     is non-negative and never decreases.
 
-    The residual is the time-discretisation error, so it needs a moderate dt: measured on
-    this pile (2D) it is 1.5e-2 at safety 0.5 (the default), 5e-3 at 0.25, 2e-3 at 0.125.
+    The residual is the time-discretisation error, second order in dt since the losses are
+    booked by the trapezoidal rule: measured on this pile at t = 0.4 s it is 2.5e-3 (2D)
+    and 1.9e-3 (3D) at safety 0.25, 9.0e-3 and 6.3e-3 at 0.5, so a timestep estimate
+    twice too large fails here (tests/test_mutations.py).
     """
     rng = np.random.default_rng(3)
     if dim == 2:
@@ -637,7 +639,7 @@ def test_energy_ledger_closes_in_a_pile(dim):
         assert np.all(series >= 0.0), key
         assert np.all(np.diff(series) >= -1e-15 * max(series.max(), 1e-300)), key
         assert series[-1] > 0.0, key
-    assert abs(e["residual_relative"]) < 1e-2
+    assert abs(e["residual_relative"]) < 5e-3
 
 
 def test_construction_books_no_step(dim):

@@ -612,9 +612,9 @@ def collapse_result(run, reason):
     return result
 
 
-#: Columns of ``result['energy_history']`` rows [s, J ...].
 ENERGY_HISTORY = ("time", "kinetic", "rotational", "gravity", "strain", "friction_loss",
                   "dashpot_loss", "damping_loss", "wall_work", "residual")
+"""Columns of ``result['energy_history']`` rows [s, then J; J/m in 2D]."""
 
 
 def _energy_row(sim):
