@@ -34,7 +34,7 @@ import numba
 from numba.core.dispatcher import Dispatcher
 
 from . import _jit
-from .errors import GranularError, InputError
+from .errors import GranularError, InputError, checked_int
 
 #: The layout of a restart file; a file of another format is refused.
 FORMAT = 1
@@ -211,11 +211,9 @@ def _read_checked(path):
 
 
 def _threads_asked(asked):
-    most = numba.config.NUMBA_NUM_THREADS
-    if asked is not None and (isinstance(asked, bool) or not isinstance(asked, int)
-                              or not 1 <= asked <= most):
-        raise InputError(f"load: threads={asked!r} must be an integer from 1 to {most}.")
-    return asked
+    if asked is None:
+        return None
+    return checked_int("load", "threads", asked, low=1, high=numba.config.NUMBA_NUM_THREADS)
 
 
 def _version():

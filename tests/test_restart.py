@@ -176,7 +176,7 @@ def test_a_users_event_is_refused_with_the_fix(tmp_path):
     assert len(gr.load(tmp_path / "a.restart").events.pending) == 1
 
 
-def test_a_lambda_wall_motion_is_refused_and_lift_saves(tmp_path):
+def test_a_lambda_wall_motion_is_refused_with_the_fix(tmp_path):
     scene = lattice_pile(2, 10)
     scene.add_wall(gr.walls.baffle(0.0, (0.0,), (0.1,), velocity=lambda t: (0.0, 0.1)))
     sim = gr.Simulation(scene, gr.LinearModel(emod=1e6))

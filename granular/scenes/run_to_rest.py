@@ -12,7 +12,7 @@ stopped.
 import math
 import time as wall_clock
 
-from ..errors import InputError
+from ..errors import InputError, checked_number
 from ..restart import read, save
 from ..running import steps_in
 
@@ -138,9 +138,9 @@ class Checkpoints:
     :meth:`write` (Ctrl-C, the end); ``path`` None writes none."""
 
     def __init__(self, path, every):
-        if path is not None and not (isinstance(every, (int, float)) and every > 0):
-            raise InputError(f"checkpoint_every={every!r} must be > 0 [s of wall-clock "
-                             "time].")
+        if path is not None:
+            every = checked_number("checkpoint", "checkpoint_every", every, low=0.0,
+                                   low_inclusive=False, fix="Give wall-clock seconds.")
         self.path = path
         self.every = every
         self.last = wall_clock.monotonic()
